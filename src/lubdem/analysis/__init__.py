@@ -1,0 +1,1 @@
+"""Post-processing and on-line measurements: energies, collisions."""

@@ -1,0 +1,107 @@
+"""Build a run (``System`` + ``RunState``) from a validated ``Config``."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lubdem.config import Config
+from lubdem.materials import ContactSpec, Material, build_tables
+from lubdem.placement import lattice_positions, random_positions
+from lubdem.simulation import Gravity, RunState, Simulation, System, automatic_time_step
+from lubdem.state import ParticleState
+from lubdem.walls import Domain, Walls
+
+
+def _pad3(vec, fill=0.0):
+    out = [fill] * 3
+    out[: len(vec)] = vec
+    return tuple(out)
+
+
+def contact_spec(c) -> ContactSpec:
+    params = c.model_dump(exclude={"model"}, exclude_none=True)
+    return ContactSpec(c.model, params)
+
+
+def build_particles(cfg: Config, index: dict[str, int], rng: np.random.Generator) -> ParticleState:
+    dim = cfg.run.dim
+    states = []
+    for g in cfg.particles:
+        if g.layout == "list":
+            n = len(g.positions)
+        else:
+            n = g.count
+        if g.radius is not None:
+            radii = np.full(n, g.radius)
+        else:
+            radii = rng.uniform(g.radius_range[0], g.radius_range[1], n)
+        if g.layout == "list":
+            x = np.array(g.positions, float)
+        elif g.layout == "lattice":
+            x = lattice_positions(n, g.region_lo, g.region_hi, 2 * radii.max() * g.spacing_factor)
+        else:
+            x = random_positions(radii, g.region_lo, g.region_hi, rng)
+        v = np.zeros((n, dim))
+        if g.velocities is not None:
+            v[:] = g.velocities
+        elif g.velocity is not None:
+            v[:] = g.velocity
+        omega = np.zeros((n, 3))
+        if g.angular_velocity is not None:
+            omega[:] = g.angular_velocity
+        density = next(m.density for m in cfg.materials if m.name == g.material)
+        states.append(ParticleState.create(x, radii, density, v=v, omega=omega,
+                                           type=index[g.material]))
+    p = states[0]
+    for s in states[1:]:
+        p = p.concatenate(s)
+    p.id = np.arange(p.n, dtype=np.int64)
+    return p
+
+
+def build(cfg: Config) -> tuple[System, RunState]:
+    dim = cfg.run.dim
+    materials = [Material(m.name, m.density or 0.0) for m in cfg.materials]
+    index = {m.name: i for i, m in enumerate(materials)}
+    overrides = {tuple(o.materials): contact_spec(o.contact) for o in cfg.contact_override}
+    tables = build_tables(materials, contact_spec(cfg.contact), overrides)
+
+    if cfg.domain is not None:
+        d = cfg.domain
+        periodic = _pad3(d.periodic or [False] * dim, False)
+        domain = Domain(dim, _pad3(d.lo), _pad3(d.hi), periodic)
+    else:
+        domain = Domain(dim)
+    walls = Walls()
+    if cfg.domain is not None and cfg.domain.walls:
+        walls.add_box(cfg.domain.lo, cfg.domain.hi, dim=dim, type=index[cfg.domain.wall_material],
+                      name="domain", skip_axes=domain.periodic)
+    for w in cfg.walls:
+        if w.kind == "plane":
+            walls.add_plane(w.point, w.normal, velocity=w.velocity or (0.0,) * dim,
+                            type=index[w.material], name=w.name)
+        else:
+            walls.add_box(w.lo, w.hi, dim=dim, type=index[w.material], name=w.name)
+
+    rng = np.random.default_rng(cfg.run.seed)
+    particles = build_particles(cfg, index, rng)
+    skin = cfg.run.skin if cfg.run.skin is not None else 0.3 * float(particles.radius.max())
+    reach = 2 * particles.radius.max() + tables.max_gap_range + skin
+    for a, L in enumerate(domain.lengths()):
+        if L and L <= 2 * reach:
+            raise ValueError(f"domain: periodic length {L:g} m along {'xyz'[a]} must exceed twice "
+                             f"the neighbour cut-off ({2 * reach:g} m)")
+    dt = cfg.run.dt or automatic_time_step(particles, walls, tables, cfg.run.steps_per_collision)
+    g = cfg.run.gravity if cfg.run.gravity is not None else ([0.0, -9.81] if dim == 2
+                                                             else [0.0, 0.0, -9.81])
+    system = System(dim=dim, domain=domain, walls=walls, tables=tables, dt=dt, skin=skin,
+                    threads=cfg.run.threads, providers=[Gravity(np.array(g, float))])
+    state = RunState.initial(particles, walls.count, skin, cfg.run.seed)
+    state.rng_state = rng.bit_generator.state
+    return system, state
+
+
+def build_simulation(cfg: Config, observers=None) -> Simulation:
+    """A ready-to-step ``Simulation`` for ``cfg``."""
+    system, state = build(cfg)
+    return Simulation(system, state, observers)

@@ -1,0 +1,70 @@
+"""Command line: ``lubdem run CONFIG.toml --out DIR``, ``lubdem snapshot DIR --out PNG``.
+
+Configuration errors print one line and exit with status 2 (no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def _run(args) -> int:
+    from lubdem.config import ConfigError, load_config
+
+    try:
+        cfg, text = load_config(args.config)
+        if args.threads is not None:
+            cfg.run.threads = args.threads
+        from lubdem.runner import run_config
+
+        summary = run_config(cfg, args.out, config_text=text, progress=not args.quiet)
+    except ConfigError as exc:
+        print(f"lubdem: config error: {exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:  # set-up problems found while building the run
+        print(f"lubdem: error: {exc}", file=sys.stderr)
+        return 2
+    if not args.quiet:
+        print(f"wrote {Path(args.out) / 'summary.json'} ({summary['steps']} steps, "
+              f"{summary['wall_time']:.1f} s)")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="lubdem", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="store_true", help="print the version and exit")
+    sub = parser.add_subparsers(dest="command")
+    run = sub.add_parser("run", help="run one simulation from a TOML config")
+    run.add_argument("config", help="TOML config file")
+    run.add_argument("--out", required=True, help="run directory to write")
+    run.add_argument("--threads", type=int, default=None, help="override run.threads")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    snap = sub.add_parser("snapshot", help="PNG of one frame of a run, grains coloured by speed")
+    snap.add_argument("run_dir", help="run directory (holding run.h5)")
+    snap.add_argument("--out", required=True, help="PNG file to write")
+    snap.add_argument("--frame", type=int, default=-1, help="frame number (default: last)")
+    args = parser.parse_args(argv)
+    if args.version:
+        from lubdem import __version__
+
+        print(__version__)
+        return 0
+    if args.command == "run":
+        return _run(args)
+    if args.command == "snapshot":
+        run_h5 = Path(args.run_dir) / "run.h5"
+        if not run_h5.is_file():
+            print(f"lubdem: error: {run_h5}: no such run file", file=sys.stderr)
+            return 2
+        from lubdem.plotting import snapshot
+
+        print(f"wrote {snapshot(run_h5, args.out, args.frame)}")
+        return 0
+    parser.print_help()
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,307 @@
+"""TOML configuration mapped onto typed, validated parameters (pydantic, strict).
+
+Every key is known: a misspelt key, a wrong type or an out-of-range value raises
+``ConfigError`` with one line naming the key, the value given and what is allowed. Units are SI
+and stated on every field.
+"""
+
+from __future__ import annotations
+
+import tomllib
+import typing
+from pathlib import Path
+from typing import Annotated, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+Vec = Annotated[list[float], Field(min_length=2, max_length=3)]
+PosFloat = Annotated[float, Field(gt=0)]
+
+
+class ConfigError(ValueError):
+    """A one-line, user-facing configuration error."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+# -- run control -------------------------------------------------------------------------------
+class RunConfig(_Strict):
+    dim: Literal[2, 3] = 3
+    duration: PosFloat  # simulated time [s]
+    dt: PosFloat | None = None  # time step [s]; default: shortest collision time / steps_per_collision
+    steps_per_collision: Annotated[float, Field(ge=10)] = 50.0
+    output_interval: PosFloat | None = None  # time between particle frames [s]; default duration/50
+    series_interval: PosFloat | None = None  # time between time-series rows [s]; default output_interval
+    seed: Annotated[int, Field(ge=0)] = 0  # random seed for particle placement
+    threads: Annotated[int, Field(ge=1, le=256)] = 1
+    gravity: Vec | None = None  # [m/s^2]; default (0, -9.81) in 2D, (0, 0, -9.81) in 3D
+    skin: PosFloat | None = None  # neighbour-list skin [m]; default 0.3 * largest radius
+    vtk: bool = True  # write ParaView files
+
+
+class DomainConfig(_Strict):
+    lo: Vec  # [m]
+    hi: Vec  # [m]
+    periodic: Annotated[list[bool], Field(min_length=2, max_length=3)] | None = None
+    walls: bool = False  # inward-facing plane walls on every non-periodic face
+    wall_material: str | None = None
+
+    @model_validator(mode="after")
+    def _check(self):
+        if len(self.lo) != len(self.hi):
+            raise ValueError("lo and hi must have the same length")
+        if any(h <= l for l, h in zip(self.lo, self.hi)):
+            raise ValueError(f"hi must exceed lo on every axis (lo={self.lo}, hi={self.hi})")
+        if self.walls and self.wall_material is None:
+            raise ValueError("walls = true needs wall_material")
+        return self
+
+
+class MaterialConfig(_Strict):
+    name: str
+    density: PosFloat | None = None  # [kg/m^3]; needed by particle materials only
+
+
+# -- contact models ----------------------------------------------------------------------------
+class KelvinVoigtConfig(_Strict):
+    """Linear spring-dashpot with Coulomb friction (see lubdem.contact.kelvin_voigt)."""
+
+    model: Literal["kelvin_voigt"]
+    restitution: Annotated[float, Field(gt=0, le=1)]  # dry restitution e_d [-]
+    stiffness: PosFloat | None = None  # k_n [N/m]
+    collision_time: PosFloat | None = None  # t_c [s] (k_n then derived per pair)
+    friction: Annotated[float, Field(ge=0)] = 0.5  # Coulomb coefficient [-]
+    tangential_stiffness_ratio: PosFloat = 2.0 / 7.0  # k_t / k_n [-]
+    tangential_damping_ratio: Annotated[float, Field(ge=0, le=1)] = 0.0  # [-]
+
+    @model_validator(mode="after")
+    def _one_stiffness(self):
+        if (self.stiffness is None) == (self.collision_time is None):
+            raise ValueError("give exactly one of stiffness [N/m] or collision_time [s]")
+        return self
+
+
+ContactConfig = Annotated[Union[KelvinVoigtConfig], Field(discriminator="model")]
+
+
+class ContactOverride(_Strict):
+    materials: Annotated[list[str], Field(min_length=2, max_length=2)]
+    contact: ContactConfig
+
+
+# -- geometry ----------------------------------------------------------------------------------
+class PlaneWallConfig(_Strict):
+    kind: Literal["plane"]
+    point: Vec  # [m]
+    normal: Vec  # points into the particles' side
+    velocity: Vec | None = None  # prescribed translation [m/s]
+    material: str
+    name: str = ""
+
+
+class BoxWallConfig(_Strict):
+    kind: Literal["box"]
+    lo: Vec  # [m]
+    hi: Vec  # [m]
+    material: str
+    name: str = "box"
+
+
+WallConfig = Annotated[Union[PlaneWallConfig, BoxWallConfig], Field(discriminator="kind")]
+
+
+class ParticleGroupConfig(_Strict):
+    material: str
+    layout: Literal["list", "lattice", "random"]
+    radius: PosFloat | None = None  # [m]
+    radius_range: Annotated[list[PosFloat], Field(min_length=2, max_length=2)] | None = None
+    count: Annotated[int, Field(ge=1)] | None = None  # lattice / random
+    region_lo: Vec | None = None  # [m] lattice / random
+    region_hi: Vec | None = None
+    spacing_factor: Annotated[float, Field(ge=1)] = 1.05  # lattice pitch / largest diameter
+    positions: list[Vec] | None = None  # list layout [m]
+    velocities: list[Vec] | None = None  # list layout [m/s]
+    velocity: Vec | None = None  # initial velocity of all [m/s]
+    angular_velocity: Annotated[list[float], Field(min_length=3, max_length=3)] | None = None
+
+    @model_validator(mode="after")
+    def _check(self):
+        if (self.radius is None) == (self.radius_range is None):
+            raise ValueError("give exactly one of radius or radius_range")
+        if self.radius_range and self.radius_range[0] > self.radius_range[1]:
+            raise ValueError("radius_range must be [min, max]")
+        if self.layout == "list":
+            if not self.positions:
+                raise ValueError("layout 'list' needs positions")
+            if self.velocities is not None and len(self.velocities) != len(self.positions):
+                raise ValueError("velocities must have one entry per position")
+        else:
+            if self.count is None or self.region_lo is None or self.region_hi is None:
+                raise ValueError(f"layout '{self.layout}' needs count, region_lo and region_hi")
+        return self
+
+
+class ScenarioConfig(_Strict):
+    kind: Literal["granular", "collision"] = "granular"
+
+
+class Config(_Strict):
+    run: RunConfig
+    domain: DomainConfig | None = None
+    materials: Annotated[list[MaterialConfig], Field(min_length=1)]
+    contact: ContactConfig
+    contact_override: list[ContactOverride] = []
+    walls: list[WallConfig] = []
+    particles: Annotated[list[ParticleGroupConfig], Field(min_length=1)]
+    scenario: ScenarioConfig = ScenarioConfig()
+
+    @model_validator(mode="after")
+    def _cross_checks(self):
+        dim = self.run.dim
+        names = [m.name for m in self.materials]
+        if len(set(names)) != len(names):
+            raise ValueError(f"materials: duplicate names in {names}")
+
+        def need(name, where):
+            if name not in names:
+                raise ValueError(f"{where}: unknown material '{name}' (defined: {', '.join(names)})")
+
+        for k, g in enumerate(self.particles):
+            need(g.material, f"particles[{k}].material")
+            if next(m for m in self.materials if m.name == g.material).density is None:
+                raise ValueError(f"particles[{k}]: material '{g.material}' needs a density")
+        for k, w in enumerate(self.walls):
+            need(w.material, f"walls[{k}].material")
+        for k, o in enumerate(self.contact_override):
+            for name in o.materials:
+                need(name, f"contact_override[{k}].materials")
+        if self.domain and self.domain.wall_material:
+            need(self.domain.wall_material, "domain.wall_material")
+        for where, vec in _vectors(self):
+            if len(vec) != dim:
+                raise ValueError(f"{where} has {len(vec)} components; run.dim = {dim} needs {dim}")
+        return self
+
+
+def _vectors(cfg: Config):
+    if cfg.run.gravity is not None:
+        yield "run.gravity", cfg.run.gravity
+    if cfg.domain:
+        yield "domain.lo", cfg.domain.lo
+        yield "domain.hi", cfg.domain.hi
+        if cfg.domain.periodic is not None:
+            yield "domain.periodic", cfg.domain.periodic
+    for k, w in enumerate(cfg.walls):
+        for name in ("point", "normal", "velocity", "lo", "hi"):
+            if getattr(w, name, None) is not None:
+                yield f"walls[{k}].{name}", getattr(w, name)
+    for k, g in enumerate(cfg.particles):
+        for name in ("region_lo", "region_hi", "velocity"):
+            if getattr(g, name) is not None:
+                yield f"particles[{k}].{name}", getattr(g, name)
+        for name in ("positions", "velocities"):
+            for m, vec in enumerate(getattr(g, name) or []):
+                yield f"particles[{k}].{name}[{m}]", vec
+
+
+# -- loading and error messages ------------------------------------------------------------------
+def parse_config(data: dict) -> Config:
+    """Validate a config mapping (as read from TOML); raises ConfigError."""
+    try:
+        return Config.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(_one_line(exc, data)) from None
+
+
+def load_config(path: str | Path) -> tuple[Config, str]:
+    """Read and validate a TOML file; returns (config, its text). Raises ConfigError."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such config file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read config file ({exc})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    return parse_config(data), text
+
+
+def _one_line(exc: ValidationError, data: dict) -> str:
+    errors = exc.errors(include_url=False)
+    # A misspelt key also shows up as a missing one: report the unknown key, the root cause.
+    err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
+    loc = [p for p in err["loc"] if not _is_tag(p)]
+    key = _dotted(loc) or "(top level)"
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    if err["type"] == "extra_forbidden":
+        allowed = _allowed_keys(err["loc"][:-1])
+        hint = f"; allowed keys here: {', '.join(allowed)}" if allowed else ""
+        return f"unknown key '{key}'{hint}{more}"
+    if err["type"] == "missing":
+        return f"missing key '{key}'{more}"
+    if err["type"] == "union_tag_invalid":
+        ctx = err["ctx"]
+        return (f"{key}.{ctx['discriminator'].strip(chr(39))} = {ctx['tag']!r}: allowed values "
+                f"are {ctx['expected_tags']}{more}")
+    msg = err["msg"].removeprefix("Value error, ")
+    if err["type"] == "value_error" and not loc:
+        return f"{msg}{more}"
+    if isinstance(err.get("input"), dict):
+        return f"{key}: {msg}{more}"
+    return f"{key} = {err.get('input')!r}: {msg}{more}"
+
+
+_TAGS = {"kelvin_voigt", "plane", "box"}
+
+
+def _is_tag(p) -> bool:
+    return isinstance(p, str) and p in _TAGS
+
+
+def _dotted(loc) -> str:
+    out = ""
+    for p in loc:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out
+
+
+def _allowed_keys(loc) -> list[str]:
+    """Field names of the config class that the location ``loc`` points into."""
+    tp: object = Config
+    for p in loc:
+        tp = _unwrap(tp, p)
+        if tp is None:
+            return []
+    tp = _unwrap(tp, None)
+    return sorted(tp.model_fields) if isinstance(tp, type) and issubclass(tp, BaseModel) else []
+
+
+def _unwrap(tp, step):
+    """Follow one location step (field name, list index or union tag) through a type."""
+    while True:
+        origin = typing.get_origin(tp)
+        if origin is Annotated:
+            tp = typing.get_args(tp)[0]
+        elif origin in (Union, getattr(__import__("types"), "UnionType")):
+            args = [a for a in typing.get_args(tp) if a is not type(None)]
+            if isinstance(step, str):
+                for a in args:
+                    fields = getattr(a, "model_fields", {})
+                    tag = fields.get("model") or fields.get("kind")
+                    if tag is not None and step in typing.get_args(tag.annotation):
+                        return a
+            tp = args[0]
+        elif origin is list and isinstance(step, int):
+            return typing.get_args(tp)[0]
+        else:
+            break
+    if step is None or isinstance(step, int) or _is_tag(step):
+        return tp
+    if isinstance(tp, type) and issubclass(tp, BaseModel) and step in tp.model_fields:
+        return tp.model_fields[step].annotation
+    return None

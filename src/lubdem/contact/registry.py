@@ -1,0 +1,60 @@
+"""Registry of contact models: name -> how to build its parameter row and its time scales.
+
+A model entry couples the jitted pair law (selected in ``dispatch.py`` by ``model_id``) with the
+Python side computed once at set-up: the parameter row from validated config values, the extra
+interaction range beyond touching (a lubrication shell; 0 for dry contact) and the collision
+time used for the automatic time step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from lubdem.contact import dispatch, kelvin_voigt
+
+
+@dataclass(frozen=True)
+class ContactModel:
+    name: str
+    model_id: int
+    nparam: int
+    build_row: Callable[..., np.ndarray]  # keyword config values -> parameter row
+    collision_time: Callable[[np.ndarray, float], float]  # (row, m_eff [kg]) -> t_c [s]
+    interaction_range: Callable[[np.ndarray], float]  # row -> gap below which it acts [m]
+    doc: str = ""
+
+
+_MODELS: dict[str, ContactModel] = {}
+
+
+def register(model: ContactModel) -> None:
+    if model.name in _MODELS:
+        raise ValueError(f"contact model '{model.name}' already registered")
+    _MODELS[model.name] = model
+
+
+def get(name: str) -> ContactModel:
+    try:
+        return _MODELS[name]
+    except KeyError:
+        raise KeyError(f"unknown contact model '{name}'; known: {', '.join(sorted(_MODELS))}")
+
+
+def names() -> list[str]:
+    return sorted(_MODELS)
+
+
+register(
+    ContactModel(
+        name="kelvin_voigt",
+        model_id=dispatch.KELVIN_VOIGT,
+        nparam=kelvin_voigt.NPARAM,
+        build_row=kelvin_voigt.build_row,
+        collision_time=kelvin_voigt.collision_time,
+        interaction_range=lambda row: 0.0,
+        doc=kelvin_voigt.__doc__ or "",
+    )
+)

@@ -1,0 +1,81 @@
+"""Materials and per-pair-type contact tables, computed once at set-up.
+
+Every particle and every wall has a material index (its ``type``). For each unordered pair of
+materials the contact model and its parameter row are fixed at set-up into dense tables that
+the kernels index by ``(type_i, type_j)``; nothing is mixed or derived inside the time loop
+except what depends on the pair's own radii and masses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lubdem.contact import registry
+
+
+@dataclass(frozen=True)
+class Material:
+    name: str
+    density: float  # [kg/m^3]; unused for walls
+
+
+@dataclass
+class ContactSpec:
+    """A contact model by name with its keyword parameters (validated by the config layer)."""
+
+    model: str
+    params: dict
+
+
+@dataclass
+class ContactTables:
+    """Dense per-pair-type tables passed to the kernels."""
+
+    model: np.ndarray  # (nt, nt) int32 model id
+    params: np.ndarray  # (nt, nt, nparam) float64 parameter rows
+    gap_range: np.ndarray  # (nt, nt) float64: the law acts for gap h < gap_range [m]
+    names: list[list[str]]  # model name per pair type, for reports
+
+    @property
+    def max_gap_range(self) -> float:
+        return float(self.gap_range.max()) if self.gap_range.size else 0.0
+
+
+def build_tables(materials: list[Material], default: ContactSpec,
+                 overrides: dict[tuple[str, str], ContactSpec] | None = None) -> ContactTables:
+    """Tables for all material pairs: ``default`` unless a pair has an override."""
+    index = {m.name: i for i, m in enumerate(materials)}
+    nt = len(materials)
+    specs = [[default] * nt for _ in range(nt)]
+    for (a, b), spec in (overrides or {}).items():
+        for name in (a, b):
+            if name not in index:
+                raise ValueError(f"contact pair names unknown material '{name}'")
+        specs[index[a]][index[b]] = spec
+        specs[index[b]][index[a]] = spec
+    rows = [[None] * nt for _ in range(nt)]
+    for i in range(nt):
+        for j in range(nt):
+            model = registry.get(specs[i][j].model)
+            rows[i][j] = (model, model.build_row(**specs[i][j].params))
+    nparam = max(r[1].size for row in rows for r in row)
+    tables = ContactTables(
+        model=np.zeros((nt, nt), np.int32),
+        params=np.zeros((nt, nt, nparam)),
+        gap_range=np.zeros((nt, nt)),
+        names=[[rows[i][j][0].name for j in range(nt)] for i in range(nt)],
+    )
+    for i in range(nt):
+        for j in range(nt):
+            model, row = rows[i][j]
+            tables.model[i, j] = model.model_id
+            tables.params[i, j, : row.size] = row
+            tables.gap_range[i, j] = model.interaction_range(row)
+    return tables
+
+
+def collision_time(tables: ContactTables, ti: int, tj: int, m_eff: float) -> float:
+    model = registry.get(tables.names[ti][tj])
+    return model.collision_time(tables.params[ti, tj], m_eff)

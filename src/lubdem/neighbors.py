@@ -1,0 +1,237 @@
+"""Neighbour search: a cell list feeding a half pair list with a skin (Verlet list).
+
+A pair (i, j) is listed when its centre distance is below r_i + r_j + gap_range[t_i, t_j] +
+skin, so the widest interaction (a lubrication shell) is covered. The list is rebuilt only when
+some particle has moved more than skin/2 since the last build.
+
+Determinism: pairs are emitted ordered by (lower row index, higher row index), whatever the
+cell layout, so the interacting pairs are summed in the same order whenever the list is rebuilt
+and a rebuild never changes a trajectory. Each pair is stored with the lower *id* first, so
+the orientation of its history (tangential spring) does not depend on row order.
+
+Buffers have a fixed capacity; the build kernel returns the true count and Python reallocates
+and rebuilds when it overflowed (``PairList.build``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import math
+
+import numpy as np
+from numba import njit
+
+from lubdem.contact import HIST_SIZE
+
+
+@njit(cache=True)
+def _cell_coords(x, lo, cell_size, ncell, box_len):
+    n, dim = x.shape
+    cc = np.zeros((n, 3), np.int64)
+    for i in range(n):
+        for a in range(dim):
+            c = int(math.floor((x[i, a] - lo[a]) / cell_size[a]))
+            if c < 0:
+                c = 0
+            if c >= ncell[a]:
+                c = ncell[a] - 1
+            cc[i, a] = c
+    return cc
+
+
+@njit(cache=True)
+def build_pair_list(x, radius, ptype, ids, gap_range, skin, lo, cell_size, ncell, box_len, pairs):
+    """Fill ``pairs`` (cap, 2) int32 and return the number of pairs found (may exceed cap).
+
+    x (n, dim) [m]; radius (n,) [m]; ptype (n,) int; ids (n,) int64; gap_range (nt, nt) [m];
+    skin [m]; lo (3,), cell_size (3,) [m], ncell (3,) int64 cell grid; box_len (3,) periodic
+    lengths (0 = not periodic) [m].
+    """
+    n, dim = x.shape
+    cap = pairs.shape[0]
+    cc = _cell_coords(x, lo, cell_size, ncell, box_len)
+    ncells = ncell[0] * ncell[1] * ncell[2]
+    flat = np.empty(n, np.int64)
+    count = np.zeros(ncells + 1, np.int64)
+    for i in range(n):
+        f = (cc[i, 0] * ncell[1] + cc[i, 1]) * ncell[2] + cc[i, 2]
+        flat[i] = f
+        count[f + 1] += 1
+    for c in range(ncells):
+        count[c + 1] += count[c]
+    start = count.copy()
+    members = np.empty(n, np.int64)
+    for i in range(n):
+        members[start[flat[i]]] = i
+        start[flat[i]] += 1
+    # Neighbour-cell offsets per axis without duplicates when an axis has < 3 cells.
+    lo_off = np.zeros(3, np.int64)
+    hi_off = np.zeros(3, np.int64)
+    for a in range(3):
+        if a < dim and ncell[a] >= 3:
+            lo_off[a] = -1
+            hi_off[a] = 1
+        elif a < dim and ncell[a] == 2:
+            lo_off[a] = 0 if box_len[a] > 0.0 else -1
+            hi_off[a] = 1
+    buf = np.empty(n, np.int64)
+    npairs = 0
+    for i in range(n):
+        nb = 0
+        for ox in range(lo_off[0], hi_off[0] + 1):
+            cx = cc[i, 0] + ox
+            if box_len[0] > 0.0:
+                cx = cx % ncell[0]
+            elif cx < 0 or cx >= ncell[0]:
+                continue
+            for oy in range(lo_off[1], hi_off[1] + 1):
+                cy = cc[i, 1] + oy
+                if box_len[1] > 0.0:
+                    cy = cy % ncell[1]
+                elif cy < 0 or cy >= ncell[1]:
+                    continue
+                for oz in range(lo_off[2], hi_off[2] + 1):
+                    cz = cc[i, 2] + oz
+                    if box_len[2] > 0.0:
+                        cz = cz % ncell[2]
+                    elif cz < 0 or cz >= ncell[2]:
+                        continue
+                    f = (cx * ncell[1] + cy) * ncell[2] + cz
+                    for m in range(count[f], count[f + 1]):
+                        j = members[m]
+                        if j <= i:
+                            continue
+                        d2 = 0.0
+                        for a in range(dim):
+                            dx = x[j, a] - x[i, a]
+                            if box_len[a] > 0.0:
+                                dx -= box_len[a] * np.rint(dx / box_len[a])
+                            d2 += dx * dx
+                        cut = radius[i] + radius[j] + gap_range[ptype[i], ptype[j]] + skin
+                        if d2 < cut * cut:
+                            buf[nb] = j
+                            nb += 1
+        # Insertion sort of this particle's partners: output order independent of cells.
+        for s in range(1, nb):
+            v = buf[s]
+            t = s - 1
+            while t >= 0 and buf[t] > v:
+                buf[t + 1] = buf[t]
+                t -= 1
+            buf[t + 1] = v
+        for s in range(nb):
+            if npairs < cap:
+                j = buf[s]
+                if ids[i] < ids[j]:
+                    pairs[npairs, 0] = i
+                    pairs[npairs, 1] = j
+                else:
+                    pairs[npairs, 0] = j
+                    pairs[npairs, 1] = i
+            npairs += 1
+    return npairs
+
+
+@njit(cache=True)
+def max_displacement_sq(x, x_ref, box_len):
+    """Largest squared displacement [m^2] since the reference positions (minimum image)."""
+    n, dim = x.shape
+    best = 0.0
+    for i in range(n):
+        d2 = 0.0
+        for a in range(dim):
+            dx = x[i, a] - x_ref[i, a]
+            if box_len[a] > 0.0:
+                dx -= box_len[a] * np.rint(dx / box_len[a])
+            d2 += dx * dx
+        if d2 > best:
+            best = d2
+    return best
+
+
+def pair_keys(ids: np.ndarray, pairs: np.ndarray) -> np.ndarray:
+    """int64 keys identifying pairs by their particles' ids (lower id first)."""
+    a = ids[pairs[:, 0]].astype(np.int64)
+    b = ids[pairs[:, 1]].astype(np.int64)
+    return (a << 32) | b
+
+
+def cell_grid(x: np.ndarray, cutoff: float, lo_domain: np.ndarray, box_len: np.ndarray):
+    """Cell grid (lo, cell_size, ncell) with cells at least ``cutoff`` wide.
+
+    Periodic axes span their period; other axes span the particles' extent. The total number
+    of cells is capped near the particle count so that sparse systems stay cheap.
+    """
+    n, dim = x.shape
+    lo = np.zeros(3)
+    extent = np.ones(3)
+    ncell = np.ones(3, np.int64)
+    for a in range(dim):
+        if box_len[a] > 0:
+            lo[a], extent[a] = lo_domain[a], box_len[a]
+        elif n:
+            lo[a], extent[a] = x[:, a].min(), max(x[:, a].max() - x[:, a].min(), cutoff)
+        ncell[a] = max(1, int(extent[a] // cutoff))
+    while ncell.prod() > max(27, 2 * n):
+        ncell = np.maximum(1, ncell // 2)
+    return lo, extent / ncell, ncell
+
+
+@dataclass
+class PairList:
+    """The Verlet pair list with its rebuild reference and per-pair history."""
+
+    pairs: np.ndarray  # (cap, 2) int32 row indices, lower id first
+    npairs: int
+    hist: np.ndarray  # (cap, HIST_SIZE) float64 history
+    x_ref: np.ndarray  # (n, dim) positions at the last build [m]
+    skin: float  # [m]
+    builds: int = 0
+
+    @classmethod
+    def empty(cls, dim: int, skin: float) -> "PairList":
+        return cls(np.zeros((0, 2), np.int32), 0, np.zeros((0, HIST_SIZE)), np.zeros((0, dim)),
+                   skin)
+
+    def needs_rebuild(self, x: np.ndarray, box_len: np.ndarray) -> bool:
+        if self.x_ref.shape != x.shape:
+            return True
+        return max_displacement_sq(x, self.x_ref, box_len) > (0.5 * self.skin) ** 2
+
+    def build(self, x, radius, ptype, ids, gap_range, lo_domain, box_len, *,
+              old_ids: np.ndarray | None = None) -> None:
+        """Rebuild the list and carry over the history of pairs still listed, matched by ids.
+
+        ``old_ids`` are the ids the current rows of ``pairs`` referred to (defaults to ``ids``;
+        pass them when particles were removed or reordered since the last build).
+        """
+        old_ids = ids if old_ids is None else old_ids
+        old_pairs = self.pairs[: self.npairs]
+        old_hist = self.hist[: self.npairs]
+        active = np.any(old_hist != 0.0, axis=1)
+        old_keys = pair_keys(old_ids, old_pairs[active]) if active.any() else np.zeros(0, np.int64)
+        old_hist = old_hist[active]
+
+        n = x.shape[0]
+        cutoff = 2.0 * (radius.max() if n else 0.0) + float(gap_range.max()) + self.skin
+        lo, cell_size, ncell = cell_grid(x, cutoff, lo_domain, box_len)
+        cap = max(self.pairs.shape[0], 8 * n, 16)
+        while True:
+            pairs = np.empty((cap, 2), np.int32)
+            npairs = build_pair_list(x, radius, ptype, ids, gap_range, self.skin, lo, cell_size,
+                                     ncell, box_len, pairs)
+            if npairs <= cap:
+                break
+            cap = int(npairs * 1.25) + 16  # overflow: reallocate outside compiled code
+        hist = np.zeros((cap, HIST_SIZE))
+        if old_keys.size:
+            new_keys = pair_keys(ids, pairs[:npairs])
+            order = np.argsort(old_keys)
+            pos = np.searchsorted(old_keys[order], new_keys)
+            pos = np.minimum(pos, old_keys.size - 1)
+            hit = old_keys[order][pos] == new_keys
+            hist[:npairs][hit] = old_hist[order][pos[hit]]
+        self.pairs, self.npairs, self.hist = pairs, npairs, hist
+        self.x_ref = x.copy()
+        self.builds += 1

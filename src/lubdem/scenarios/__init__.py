@@ -1,0 +1,17 @@
+"""Scenarios: what a run measures and reports in ``summary.json``.
+
+A scenario is built from the simulation and is called after every step (``observe``); at the
+end ``summary`` returns its scalar results. ``get(kind)`` looks a scenario up by the config's
+``scenario.kind``.
+"""
+
+from __future__ import annotations
+
+from lubdem.scenarios.collision import CollisionScenario
+from lubdem.scenarios.granular import GranularScenario
+
+SCENARIOS = {"granular": GranularScenario, "collision": CollisionScenario}
+
+
+def get(kind: str):
+    return SCENARIOS[kind]

@@ -1,0 +1,41 @@
+"""A single binary collision: two particles, or one particle and the first wall.
+
+Reports the measured restitution coefficient and contact time beside the values the contact
+model predicts for an isolated pair, so a run checks the model against its own theory.
+"""
+
+from __future__ import annotations
+
+from lubdem.analysis.collision import CollisionMonitor
+from lubdem.contact import kelvin_voigt
+from lubdem.materials import collision_time
+
+
+class CollisionScenario:
+    def __init__(self, sim, cfg):
+        p = sim.state.particles
+        if p.n == 1 and sim.system.walls.count >= 1:
+            self.monitor = CollisionMonitor(sim, pair=None, wall=0)
+            ti, tj = p.type[0], sim.system.walls.type[0]
+            m_eff = p.mass[0]
+        elif p.n == 2:
+            self.monitor = CollisionMonitor(sim, pair=(0, 1))
+            ti, tj = p.type[0], p.type[1]
+            m_eff = p.mass[0] * p.mass[1] / (p.mass[0] + p.mass[1])
+        else:
+            raise ValueError("scenario 'collision' needs two particles, or one particle and a wall")
+        tables = sim.system.tables
+        self.expected_time = collision_time(tables, ti, tj, m_eff)
+        self.expected_restitution = None
+        if tables.names[ti][tj] == "kelvin_voigt":
+            self.expected_restitution = kelvin_voigt.restitution(tables.params[ti, tj])
+
+    def observe(self, sim) -> None:
+        self.monitor(sim)
+
+    def summary(self) -> dict:
+        out = self.monitor.summary()
+        out["model_contact_time"] = self.expected_time
+        if self.expected_restitution is not None:
+            out["model_restitution"] = self.expected_restitution
+        return out

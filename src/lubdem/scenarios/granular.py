@@ -1,0 +1,23 @@
+"""The generic scenario: particles, walls and gravity; reports final energies and counts."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class GranularScenario:
+    def __init__(self, sim, cfg):
+        self.sim = sim
+
+    def observe(self, sim) -> None:
+        pass
+
+    def summary(self) -> dict:
+        p = self.sim.state.particles
+        et, er = p.kinetic_energy()
+        return {
+            "n_particles": int(p.n),
+            "kinetic_energy": et,
+            "rotational_energy": er,
+            "max_speed": float(np.sqrt((p.v**2).sum(axis=1)).max()) if p.n else 0.0,
+        }

@@ -1,0 +1,213 @@
+"""The orchestrator: owns the run state, the static set-up and the observers; no physics here.
+
+``System`` is what stays fixed during a run (dimension, domain, walls, contact tables, body
+forces, time step). ``RunState`` is everything that evolves, as plain arrays, so it can be
+serialised whole (``RunState.to_dict``) for checkpoints and bitwise restarts.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Protocol
+
+import numba
+import numpy as np
+
+from lubdem.contact import HIST_SIZE
+from lubdem.forces import DIAG_NAMES, NDIAG, chunk_bounds, contact_forces, reduce_chunks
+from lubdem.integrate import drift, kick
+from lubdem.materials import ContactTables, collision_time
+from lubdem.neighbors import PairList
+from lubdem.state import ParticleState
+from lubdem.walls import Domain, Walls
+
+
+class ForceProvider(Protocol):
+    """Adds non-contact forces [N] and torques [N m] at time t [s] (gravity, fluid, ...)."""
+
+    def add(self, state: ParticleState, v: np.ndarray, omega: np.ndarray, t: float,
+            force: np.ndarray, torque: np.ndarray) -> None:
+        """v, omega: the velocities the forces are evaluated at (the step's predictor)."""
+        ...
+
+
+@dataclass(frozen=True)
+class Gravity:
+    g: np.ndarray  # (dim,) [m/s^2]
+
+    def add(self, state, v, omega, t, force, torque):
+        force += state.mass[:, None] * self.g[None, :]
+
+
+@dataclass
+class System:
+    """Fixed set-up of a run."""
+
+    dim: int
+    domain: Domain
+    walls: Walls
+    tables: ContactTables
+    dt: float  # [s]
+    skin: float  # neighbour-list skin [m]
+    threads: int = 1
+    providers: list = field(default_factory=list)  # ForceProvider objects
+
+
+@dataclass
+class RunState:
+    """Everything that evolves during a run."""
+
+    particles: ParticleState
+    pairs: PairList
+    wall_hist: np.ndarray  # (n, n_walls, HIST_SIZE) particle-wall history
+    time: float = 0.0  # [s]
+    step: int = 0
+    #: Integrated dissipation by mechanism [J] and work of non-contact forces [J].
+    energy: dict = field(default_factory=lambda: {k: 0.0 for k in ENERGY_KEYS})
+    rng_state: dict = field(default_factory=dict)
+
+    @classmethod
+    def initial(cls, particles: ParticleState, n_walls: int, skin: float, seed: int = 0):
+        return cls(
+            particles=particles,
+            pairs=PairList.empty(particles.dim, skin),
+            wall_hist=np.zeros((particles.n, n_walls, HIST_SIZE)),
+            rng_state=np.random.default_rng(seed).bit_generator.state,
+        )
+
+    def to_dict(self) -> dict:
+        d = {f"particles/{k}": v for k, v in self.particles.to_dict().items()}
+        pl = self.pairs
+        d.update({"pairs/pairs": pl.pairs[: pl.npairs], "pairs/hist": pl.hist[: pl.npairs],
+                  "pairs/x_ref": pl.x_ref, "pairs/skin": np.array(pl.skin),
+                  "pairs/builds": np.array(pl.builds), "wall_hist": self.wall_hist,
+                  "time": np.array(self.time), "step": np.array(self.step)})
+        d.update({f"energy/{k}": np.array(v) for k, v in self.energy.items()})
+        return d
+
+
+ENERGY_KEYS = ("dashpot_dissipation", "lubrication_dissipation", "friction_dissipation")
+
+
+def automatic_time_step(particles: ParticleState, walls: Walls, tables: ContactTables,
+                        steps_per_collision: float) -> float:
+    """dt = (shortest collision time among the pair types present) / steps_per_collision."""
+    types = np.unique(particles.type)
+    m_min = {t: particles.mass[particles.type == t].min() for t in types}
+    times = []
+    for a in types:
+        for b in types:
+            times.append(collision_time(tables, a, b, m_min[a] * m_min[b] / (m_min[a] + m_min[b])))
+        for tw in np.unique(walls.type):
+            times.append(collision_time(tables, a, tw, m_min[a]))
+    t_c = min(times)
+    if not math.isfinite(t_c) or t_c <= 0:
+        raise ValueError("cannot derive a time step: contact stiffness is zero")
+    return t_c / steps_per_collision
+
+
+class Simulation:
+    """Steps a ``RunState`` under a ``System``; observers are called after every step."""
+
+    def __init__(self, system: System, state: RunState,
+                 observers: list[Callable[["Simulation"], None]] | None = None):
+        if state.particles.dim != system.dim:
+            raise ValueError("particle dimension differs from the system's")
+        self.system = system
+        self.state = state
+        self.observers = list(observers or [])
+        self.diagnostics = dict.fromkeys(DIAG_NAMES, 0.0)
+        self._box_len = system.domain.lengths()
+        self._lo = system.domain.lo_array()
+        self._v_pred = np.empty(0)
+        self._w_pred = np.empty(0)
+        numba.set_num_threads(max(1, min(system.threads, numba.config.NUMBA_NUM_THREADS)))
+        self._alloc()
+        self._rebuild()
+        self.compute_forces(state.particles.v, state.particles.omega)
+
+    # -- set-up helpers ------------------------------------------------------------------
+    def _alloc(self):
+        p = self.state.particles
+        nchunks = max(1, self.system.threads)
+        self._fbuf = np.zeros((nchunks, p.n, 3))
+        self._tbuf = np.zeros((nchunks, p.n, 3))
+        self._diag = np.zeros((nchunks, NDIAG))
+        self._v_pred = np.empty_like(p.v)
+        self._w_pred = np.empty_like(p.omega)
+
+    def _rebuild(self, old_ids=None):
+        p = self.state.particles
+        self.state.pairs.build(p.x, p.radius, p.type, p.id, self.system.tables.gap_range,
+                               self._lo, self._box_len, old_ids=old_ids)
+        self._chunks = chunk_bounds(self.state.pairs.pairs, self.state.pairs.npairs, p.n,
+                                    self._fbuf.shape[0])
+
+    def rebuild_neighbors(self):
+        """Force a pair-list rebuild now (history is carried over)."""
+        self._rebuild()
+
+    # -- the step ------------------------------------------------------------------------
+    def compute_forces(self, v, omega):
+        """Total force and torque at the current positions, given velocities (into state)."""
+        s, st = self.state, self.system
+        p = s.particles
+        w = st.walls
+        contact_forces(p.x, v, omega, p.radius, p.mass, p.type, s.pairs.pairs, self._chunks,
+                       w.points_at(s.time), w.normal, w.velocity, w.type, st.tables.model,
+                       st.tables.params, st.tables.gap_range, self._box_len, st.dt,
+                       s.pairs.hist, s.wall_hist.reshape(p.n * w.count, HIST_SIZE),
+                       self._fbuf, self._tbuf, self._diag)
+        reduce_chunks(self._fbuf, self._tbuf, p.force, p.torque)
+        d = self._diag.sum(axis=0)
+        for k, name in enumerate(DIAG_NAMES):
+            self.diagnostics[name] = float(d[k])
+        for prov in st.providers:
+            prov.add(p, v, omega, s.time, p.force, p.torque)
+
+    def step(self):
+        s, dt = self.state, self.system.dt
+        p = s.particles
+        half = 0.5 * dt
+        kick(p.v, p.omega, p.force, p.torque, p.mass, p.inertia, half, p.v, p.omega)
+        drift(p.x, p.v, dt, self._lo, self._box_len)
+        s.time = (s.step + 1) * dt
+        s.step += 1
+        if s.pairs.needs_rebuild(p.x, self._box_len):
+            self._rebuild()
+        kick(p.v, p.omega, p.force, p.torque, p.mass, p.inertia, half, self._v_pred, self._w_pred)
+        self.compute_forces(self._v_pred, self._w_pred)
+        kick(p.v, p.omega, p.force, p.torque, p.mass, p.inertia, half, p.v, p.omega)
+        e = s.energy
+        e["dashpot_dissipation"] += self.diagnostics["dashpot_power"] * dt
+        e["lubrication_dissipation"] += self.diagnostics["lubrication_power"] * dt
+        e["friction_dissipation"] += self.diagnostics["friction_power"] * dt
+        for obs in self.observers:
+            obs(self)
+
+    def run_steps(self, nsteps: int, progress: Callable[[int], None] | None = None):
+        for k in range(nsteps):
+            self.step()
+            if progress is not None:
+                progress(k)
+
+    def steps_for(self, duration: float) -> int:
+        """Number of steps that cover ``duration`` [s] from the current time."""
+        return max(0, int(round(duration / self.system.dt)))
+
+    # -- particle removal ------------------------------------------------------------------
+    def remove_particles(self, remove: np.ndarray) -> int:
+        """Remove particles where ``remove`` is True; pair history survives by id."""
+        remove = np.asarray(remove, bool)
+        if not remove.any():
+            return 0
+        s = self.state
+        old_ids = s.particles.id
+        keep = ~remove
+        s.particles = s.particles.take(keep)
+        s.wall_hist = s.wall_hist[keep]
+        s.pairs.x_ref = s.pairs.x_ref[keep]
+        self._alloc()
+        self._rebuild(old_ids=old_ids)
+        return int(remove.sum())

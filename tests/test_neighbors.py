@@ -1,0 +1,55 @@
+"""The cell-list pair list equals brute force (hypothesis), in 2D, 3D and periodic boxes."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lubdem.neighbors import PairList
+
+
+def brute_force(x, radius, skin, box_len):
+    out = set()
+    n = len(x)
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx = x[j] - x[i]
+            for a in range(x.shape[1]):
+                if box_len[a] > 0:
+                    dx[a] -= box_len[a] * np.rint(dx[a] / box_len[a])
+            if np.dot(dx, dx) < (radius[i] + radius[j] + skin) ** 2:
+                out.add((i, j))
+    return out
+
+
+@settings(max_examples=60, deadline=None)
+@given(dim=st.sampled_from([2, 3]), n=st.integers(0, 80), seed=st.integers(0, 2**31),
+       periodic=st.lists(st.booleans(), min_size=3, max_size=3),
+       spread=st.floats(0.5, 4.0))
+def test_pair_list_matches_brute_force(dim, n, seed, periodic, spread):
+    rng = np.random.default_rng(seed)
+    radius = rng.uniform(0.2, 1.0, n)
+    L = 12.0 * spread
+    x = rng.uniform(0, L, (n, dim))
+    box_len = np.array([L if (periodic[a] and a < dim) else 0.0 for a in range(3)])
+    ids = rng.permutation(n).astype(np.int64) * 3  # ids unrelated to row order
+    skin = 0.3
+    pl = PairList.empty(dim, skin)
+    pl.build(x, radius, np.zeros(n, np.int32), ids, np.zeros((1, 1)), np.zeros(3), box_len)
+    found = pl.pairs[: pl.npairs]
+    assert len({tuple(sorted(p)) for p in found}) == pl.npairs  # no duplicates
+    assert {tuple(sorted(p)) for p in found} == brute_force(x, radius, skin, box_len)
+    assert np.all(ids[found[:, 0]] < ids[found[:, 1]])  # lower id first
+    low = found.min(axis=1) if pl.npairs else np.zeros(0)
+    assert np.all(np.diff(low) >= 0)  # sorted by lower row index
+
+
+def test_overflow_reallocates():
+    rng = np.random.default_rng(0)
+    x = rng.uniform(0, 3.0, (200, 3))
+    pl = PairList.empty(3, 0.5)
+    pl.build(x, np.full(200, 0.5), np.zeros(200, np.int32), np.arange(200), np.zeros((1, 1)),
+             np.zeros(3), np.zeros(3))
+    assert pl.npairs > 8 * 200  # more than the initial capacity
+    assert pl.pairs.shape[0] >= pl.npairs
+    assert {tuple(p) for p in pl.pairs[: pl.npairs]} == brute_force(x, np.full(200, 0.5), 0.5,
+                                                                   np.zeros(3))
