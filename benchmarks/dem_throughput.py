@@ -32,12 +32,17 @@ How the bed is made "settled"
       layers lowered for gravity as above (exact in the interior, approximately so at the
       walls: the relaxation takes up the rest).
 
-    If N is not a full nx * ny * nz block, the last layer is partly filled, at a pitch slightly
-    above d (those grains touch only the layer below and the walls they reach).
-    The bed is then relaxed for ``--relax`` steps (default 300) with an extra viscous drag
-    (rate 0.05 / dt, a ForceProvider defined here, removed before timing), and checked: the
-    mean number of contacts per grain, wall contacts, the largest speed and the pair-list
-    builds are printed, so a reader sees the timed bed is at rest with active contacts.
+    If N is not a full block, the top layer is partly filled (at most half of it), on every
+    other site, so its grains rest on the layer below without lateral contacts.
+    The bed is then relaxed for ``--relax`` steps (default 300), damped by scaling all
+    velocities by 0.95 after each step (a drag of rate 0.05 / dt, in place so it adds no
+    memory; none while timing), and checked after timing: the mean number of contacts per
+    grain, wall contacts per grain, the largest speed and the pair-list builds while timed are
+    printed, so a reader sees the timed bed is at rest with active contacts. The SC bed starts
+    within 1e-9 grain weights of force balance and stays still (speeds ~1e-12 m/s). FCC edge
+    grains start about 13 weights off balance; after 300 steps the bed still creeps (max speed
+    ~1e-4 to 1e-3 m/s, < 1e-7 m during timing, no rebuilds); ``--relax 3000`` brings that to
+    ~1e-5 m/s with the same throughput.
 
 Timing
     Each (n, threads) case runs in a fresh subprocess of this script (``--case N THREADS``,
@@ -48,9 +53,9 @@ Timing
     An N = 1000 baseline per thread count is always run, for the memory figure.
 
 How long it takes
-    About 2-4 minutes for the defaults on a current x86 core (the N = 1e5 cases dominate: each
-    about 40-60 s, mostly the relaxation), plus a minute or so of compilation when the Numba
-    cache is cold (after any source change).
+    About 1 minute for the defaults on a 2 GHz x86 core (sc; fcc about twice that): each
+    N = 1e5 case takes about 20 s, mostly the 300 relaxation steps, plus about 20 s of Numba
+    compilation when the cache is cold (after any change to lubdem's sources).
 
 Command
     PYTHONPATH=src python benchmarks/dem_throughput.py                 # table
@@ -87,6 +92,7 @@ DENSITY = 2650.0  # [kg/m^3]
 GRAVITY = 9.81  # [m/s^2], along -z
 BASELINE_N = 1000
 LATERAL_OVERLAP = 1e-4  # lateral pre-compression, fraction of d
+RELAX_DAMPING = 0.05  # velocity reduction per relaxation step (a drag of rate 0.05 / dt)
 
 #: The contact section of the config, per benchmark model (add the lubrication model here).
 CONTACT_MODELS: dict[str, dict] = {
@@ -190,17 +196,6 @@ def lattice(n: int, kind: str, radius: float, mass: float, k_n: float):
     raise ValueError(f"unknown lattice '{kind}'")
 
 
-class Drag:
-    """Relaxation damping: F = -gamma m v, T = -gamma I omega (a ForceProvider)."""
-
-    def __init__(self, gamma: float):
-        self.gamma = gamma
-
-    def add(self, state, v, omega, t, force, torque):
-        force -= self.gamma * state.mass[:, None] * v
-        torque -= self.gamma * state.inertia[:, None] * omega
-
-
 def make_simulation(n: int, threads: int, model: str, kind: str):
     from lubdem.builder import build
     from lubdem.config import parse_config
@@ -228,6 +223,7 @@ def make_simulation(n: int, threads: int, model: str, kind: str):
     })
     system, _ = build(cfg)
     particles = ParticleState.create(x, radius, DENSITY)
+    del x  # (create copies it) keep the set-up's own arrays out of the peak RSS
     state = RunState.initial(particles, system.walls.count, system.skin, cfg.run.seed)
     return Simulation(system, state), shape
 
@@ -253,30 +249,31 @@ def run_case(n: int, threads: int, model: str, kind: str, steps: int, warmup: in
     t0 = time.perf_counter()
     sim, shape = make_simulation(n, threads, model, kind)
     t_build = time.perf_counter() - t0
-    drag = Drag(0.05 / sim.system.dt)
-    sim.system.providers.append(drag)
-    t0 = time.perf_counter()
-    sim.run_steps(relax)
-    t_relax = time.perf_counter() - t0
-    sim.system.providers.remove(drag)
-    sim.run_steps(warmup)
     p = sim.state.particles
+    t0 = time.perf_counter()
+    for _ in range(relax):  # damped relaxation: in place, so no extra memory
+        sim.step()
+        p.v *= 1.0 - RELAX_DAMPING
+        p.omega *= 1.0 - RELAX_DAMPING
+    t_relax = time.perf_counter() - t0
+    sim.run_steps(warmup)
     builds0 = sim.state.pairs.builds
     x0 = p.x.copy()
     t0 = time.perf_counter()
     for _ in range(steps):
         sim.step()
     seconds = time.perf_counter() - t0
+    rss_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # before the checks below
     builds = sim.state.pairs.builds - builds0
     z_pair, z_wall, in_contact, listed = contact_counts(sim)
     speed = np.sqrt((p.v**2).sum(axis=1))
     ekin, erot = p.kinetic_energy()
-    rss_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
         "model": model, "n": n, "threads": threads,
         "particle_steps_per_s": n * steps / seconds,
         "peak_rss_bytes": rss_kib * 1024,
-        "numba_threads": numba.get_num_threads(), "lattice": kind, "shape": list(shape),
+        "numba_threads": numba.get_num_threads(), "threading_layer": numba.threading_layer(),
+        "lattice": kind, "shape": list(shape),
         "dt": sim.system.dt, "steps": steps, "seconds": seconds, "build_s": t_build,
         "relax_s": t_relax, "relax_steps": relax,
         "contacts_per_particle": z_pair, "wall_contacts_per_particle": z_wall,
@@ -332,6 +329,10 @@ def main(argv=None) -> None:
                                                 "relax": 1}))  # compile / fill the cache
     sizes = sorted(set(args.n) | {BASELINE_N})
     results = []
+    if not args.json:
+        print(f"{'model':>13} {'n':>8} {'thr':>6} {'p-steps/s':>12} {'B/part':>8} "
+              f"{'RSS MiB':>8} {'Z':>6} {'Z_wall':>6} {'pairs':>8} {'rb':>4} {'max|v|':>9} "
+              f"{'ms/step':>8}")
     for t in args.threads:
         base = None
         for n in sizes:
@@ -355,9 +356,13 @@ def main(argv=None) -> None:
                       f"{r['rebuilds_timed']:>4} {r['max_speed']:>9.2e} "
                       f"{r['seconds'] / r['steps'] * 1e3:>8.2f}", flush=True)
     if not args.json:
-        print("# columns: model, n, threads(numba threads), particle-steps/s, bytes/particle "
-              "(peak RSS vs N=1000), peak RSS MiB, contacts/grain (pairs, both ends), "
-              "wall contacts/grain, pairs listed, rebuilds while timed, max speed m/s, ms/step")
+        print("# thr: threads asked (numba threads got); p-steps/s: particle-steps per second; "
+              "B/part: bytes per particle, (peak RSS - peak RSS at N=1000) / (N - 1000); "
+              "RSS: peak RSS; Z: grain-grain contacts per grain; Z_wall: wall contacts per "
+              "grain; pairs: pairs listed; rb: pair-list rebuilds while timed; max|v|: largest "
+              "grain speed after timing [m/s]")
+        print(f"# numba threading layer: {results[-1]['threading_layer']}; dt = "
+              f"{results[-1]['dt']:.4g} s; lattice {args.lattice}")
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@ serialised whole (``RunState.to_dict``) for checkpoints and bitwise restarts.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Callable, Protocol
@@ -84,7 +85,25 @@ class RunState:
                   "pairs/builds": np.array(pl.builds), "wall_hist": self.wall_hist,
                   "time": np.array(self.time), "step": np.array(self.step)})
         d.update({f"energy/{k}": np.array(v) for k, v in self.energy.items()})
+        d["rng_state"] = np.array(json.dumps(self.rng_state))
         return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RunState":
+        """Inverse of ``to_dict``: the same state, bit for bit."""
+        particles = ParticleState.from_dict(
+            {k.split("/", 1)[1]: v for k, v in d.items() if k.startswith("particles/")})
+        pairs = np.asarray(d["pairs/pairs"], np.int32)
+        pl = PairList(pairs=pairs.copy(), npairs=pairs.shape[0],
+                      hist=np.asarray(d["pairs/hist"], float).copy(),
+                      x_ref=np.asarray(d["pairs/x_ref"], float).copy(),
+                      skin=float(d["pairs/skin"]), builds=int(d["pairs/builds"]))
+        return cls(particles=particles, pairs=pl,
+                   wall_hist=np.asarray(d["wall_hist"], float).copy(),
+                   time=float(d["time"]), step=int(d["step"]),
+                   energy={k.split("/", 1)[1]: float(v) for k, v in d.items()
+                           if k.startswith("energy/")},
+                   rng_state=json.loads(str(d["rng_state"])))
 
 
 ENERGY_KEYS = ("dashpot_dissipation", "lubrication_dissipation", "friction_dissipation")
@@ -108,7 +127,11 @@ def automatic_time_step(particles: ParticleState, walls: Walls, tables: ContactT
 
 
 class Simulation:
-    """Steps a ``RunState`` under a ``System``; observers are called after every step."""
+    """Steps a ``RunState`` under a ``System``; observers are called after every step.
+
+    A state at step 0 gets its pair list and initial forces computed here; a later state (for
+    example ``RunState.from_dict`` of a saved one) continues exactly where it stopped.
+    """
 
     def __init__(self, system: System, state: RunState,
                  observers: list[Callable[["Simulation"], None]] | None = None):
@@ -124,8 +147,12 @@ class Simulation:
         self._w_pred = np.empty(0)
         numba.set_num_threads(max(1, min(system.threads, numba.config.NUMBA_NUM_THREADS)))
         self._alloc()
-        self._rebuild()
-        self.compute_forces(state.particles.v, state.particles.omega)
+        if state.step == 0:
+            self._rebuild()
+            self.compute_forces(state.particles.v, state.particles.omega)
+        else:  # a restored state carries its pair list and the forces of its last step
+            self._chunks = chunk_bounds(state.pairs.pairs, state.pairs.npairs, state.particles.n,
+                                        self._fbuf.shape[0])
 
     # -- set-up helpers ------------------------------------------------------------------
     def _alloc(self):

@@ -24,7 +24,8 @@ from lubdem.contact.kelvin_voigt import kelvin_voigt_pair
 
 KELVIN_VOIGT = 0
 
-#: History slots per pair (tangential spring x, y, z, and one spare for models that need it).
+#: History slots per pair: 0-2 the tangential spring (x, y, z) [m]; 3 the normal law's own
+#: state (Kelvin-Voigt: the dashpot's sub-step bookkeeping, see kelvin_voigt.py).
 HIST_SIZE = 4
 
 

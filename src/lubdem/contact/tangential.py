@@ -18,6 +18,9 @@ from numba import njit
 def coulomb_spring(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, hist, k):
     """Return (ftx, fty, ftz, elastic_energy, damping_power, friction_power); update hist[k, 0:3].
 
+    The two powers [W] are the energy dissipated over this step divided by dt: the work of
+    the tangential force on the slip minus the change of the spring's stored energy.
+
     n: unit normal; v_t [m/s]: tangential velocity of i's contact point relative to j's;
     fn [N]: normal force (repulsive > 0); kt [N/m], ct [N s/m], mu [-]; dt [s].
     """
@@ -25,6 +28,7 @@ def coulomb_spring(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, hist, k):
     sy = hist[k, 1]
     sz = hist[k, 2]
     s2 = sx * sx + sy * sy + sz * sz
+    e_old = 0.5 * kt * s2  # the rotation below keeps |xi|
     if s2 > 0.0:
         sn = sx * nx + sy * ny + sz * nz
         px = sx - sn * nx
@@ -48,9 +52,8 @@ def coulomb_spring(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, hist, k):
     ftz = -kt * sz - ct * vtz
     ft2 = ftx * ftx + fty * fty + ftz * ftz
     ftmax = mu * fn if fn > 0.0 else 0.0
-    p_damp = 0.0
-    p_fric = 0.0
-    if ft2 > ftmax * ftmax:
+    sliding = ft2 > ftmax * ftmax
+    if sliding:
         if ft2 > 0.0:
             scale = ftmax / math.sqrt(ft2)
         else:
@@ -62,11 +65,13 @@ def coulomb_spring(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, hist, k):
             sx = -ftx / kt
             sy = -fty / kt
             sz = -ftz / kt
-        p_fric = -(ftx * vtx + fty * vty + ftz * vtz)
-    else:
-        p_damp = ct * (vtx * vtx + vty * vty + vtz * vtz)
     hist[k, 0] = sx
     hist[k, 1] = sy
     hist[k, 2] = sz
     e_el = 0.5 * kt * (sx * sx + sy * sy + sz * sz)
-    return ftx, fty, ftz, e_el, p_damp, p_fric
+    # Dissipation rate = power taken from the relative motion minus the spring's energy gain,
+    # so the energy budget closes: sliding counts as friction, sticking as tangential damping.
+    p_diss = -(ftx * vtx + fty * vty + ftz * vtz) - (e_el - e_old) / dt
+    if sliding:
+        return ftx, fty, ftz, e_el, 0.0, p_diss
+    return ftx, fty, ftz, e_el, p_diss, 0.0

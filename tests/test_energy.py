@@ -1,0 +1,41 @@
+"""The energy bookkeeping closes: kinetic + potential + elastic + dissipated stays constant."""
+
+import numpy as np
+import pytest
+
+from lubdem.analysis.energy import energy_row
+from lubdem.testing import kv_spec, make_sim
+from lubdem.walls import Walls
+
+
+def box_of_grains(n, friction, seed=1):
+    rng = np.random.default_rng(seed)
+    x = np.column_stack([rng.uniform(1e-3, 9e-3, n), rng.uniform(1e-3, 9e-3, n),
+                         1.2e-3 + 2.5e-3 * np.arange(n) / 4])
+    walls = Walls()
+    walls.add_box([0, 0, 0], [0.01, 0.01, 0.2], dim=3)
+    spec = kv_spec(0.5, friction=friction, collision_time=5e-5, tangential_damping_ratio=0.2)
+    return make_sim(x, rng.normal(0, 0.05, (n, 3)), spec=spec, dt=1e-6,
+                    gravity=[0, 0, -9.81], walls=walls)
+
+
+def budget_error(sim, steps):
+    def total(r):
+        return (r["kinetic_energy"] + r["rotational_energy"] + r["potential_energy"]
+                + r["elastic_energy"] + r["dashpot_dissipation"] + r["friction_dissipation"])
+
+    e0 = total(energy_row(sim))
+    sim.run_steps(steps)
+    r = energy_row(sim)
+    dissipated = r["dashpot_dissipation"] + r["friction_dissipation"]
+    assert r["friction_dissipation"] > 0.05 * dissipated  # friction really matters here
+    return abs(total(r) - e0) / dissipated
+
+
+def test_energy_budget_closes_with_friction():
+    assert budget_error(box_of_grains(40, 0.5), 20000) < 0.01
+
+
+@pytest.mark.slow
+def test_energy_budget_closes_while_a_bed_settles():
+    assert budget_error(box_of_grains(150, 0.5), 120000) < 0.01
