@@ -224,7 +224,7 @@ def make_simulation(n: int, threads: int, model: str, kind: str):
     system, _ = build(cfg)
     particles = ParticleState.create(x, radius, DENSITY)
     del x  # (create copies it) keep the set-up's own arrays out of the peak RSS
-    state = RunState.initial(particles, system.walls.count, system.skin, cfg.run.seed)
+    state = RunState.initial(particles, system.skin, cfg.run.seed)
     return Simulation(system, state), shape
 
 

@@ -86,9 +86,9 @@ def test_history_is_zero_after_separation():
     for _ in range(3000):
         sim.step()
         seen_pair |= bool(np.any(sim.state.pairs.hist != 0))
-        seen_wall |= bool(np.any(sim.state.wall_hist != 0))
+        seen_wall |= bool(np.any(sim.state.pairs.wall_hist != 0))
     assert seen_pair and seen_wall
     p = sim.state.particles
     assert np.all(p.x[:, 2] > 1.01e-3) and np.linalg.norm(p.x[1] - p.x[0]) > 2.01e-3
     assert not np.any(sim.state.pairs.hist)
-    assert not np.any(sim.state.wall_hist)
+    assert not np.any(sim.state.pairs.wall_hist)

@@ -21,10 +21,11 @@ rng = np.random.default_rng(1)
 x = rng.uniform(0, 5, (40, 3)); r = rng.uniform(0.2, 0.6, 40)
 pl = PairList.empty(3, 0.2)
 pl.build(x, r, np.zeros(40, np.int32), np.arange(40), np.zeros((1, 1)), np.zeros(3),
-         np.array([5.0, 0.0, 5.0]))
+         np.array([5.0, 0.0, 5.0]), np.zeros((1, 3)), np.array([[0.0, 1.0, 0.0]]),
+         np.zeros(1, np.int32))
 np.savez({out!r}, x=p.x, v=p.v, omega=p.omega, force=p.force, torque=p.torque,
-         hist=sim.state.pairs.hist[: sim.state.pairs.npairs], wall_hist=sim.state.wall_hist,
-         pairs=pl.pairs[: pl.npairs])
+         hist=sim.state.pairs.hist[: sim.state.pairs.npairs], wall_hist=sim.state.pairs.wall_hist[: sim.state.pairs.nwall],
+         pairs=pl.pairs[: pl.npairs], wall_pairs=pl.wall_pairs[: pl.nwall])
 """
 
 

@@ -11,7 +11,7 @@ def test_state_round_trip_continues_bitwise(tmp_path):
     a.run_steps(1500)
     b = pile()
     b.run_steps(700)
-    assert np.count_nonzero(b.state.pairs.hist) + np.count_nonzero(b.state.wall_hist) > 0
+    assert np.count_nonzero(b.state.pairs.hist) + np.count_nonzero(b.state.pairs.wall_hist) > 0
     np.savez(tmp_path / "state.npz", **b.state.to_dict())
     with np.load(tmp_path / "state.npz") as f:
         restored = RunState.from_dict(dict(f))
@@ -27,8 +27,7 @@ def test_two_threads_match_one_thread_and_are_deterministic():
     for threads in (1, 2, 2):
         sim = pile()
         sim.system.threads = threads
-        sim = Simulation(sim.system, RunState.initial(sim.state.particles, sim.system.walls.count,
-                                                      sim.system.skin))
+        sim = Simulation(sim.system, RunState.initial(sim.state.particles, sim.system.skin))
         sim.run_steps(1000)
         runs.append(sim.state.particles)
     one, two, two_again = runs

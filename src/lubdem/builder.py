@@ -96,7 +96,7 @@ def build(cfg: Config) -> tuple[System, RunState]:
                                                              else [0.0, 0.0, -9.81])
     system = System(dim=dim, domain=domain, walls=walls, tables=tables, dt=dt, skin=skin,
                     threads=cfg.run.threads, providers=[Gravity(np.array(g, float))])
-    state = RunState.initial(particles, walls.count, skin, cfg.run.seed)
+    state = RunState.initial(particles, skin, cfg.run.seed)
     state.rng_state = rng.bit_generator.state
     return system, state
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 
@@ -35,12 +36,45 @@ def kick(v, omega, force, torque, mass, inertia, h, v_out, omega_out):
 
 
 @njit(cache=True)
-def drift(x, v, dt, lo, box_len):
-    """x += dt v, wrapping periodic axes (box_len > 0) into [lo, lo + box_len)."""
+def advance(x, v, omega, force, torque, mass, inertia, dt, lo, box_len, x_ref, v_pred,
+            omega_pred):
+    """First half of a step in one pass: kick by dt/2, drift by dt (periodic wrap), and the
+    predicted v_{n+1} = v_half + dt/2 a_n into v_pred/omega_pred. Returns the largest squared
+    displacement since ``x_ref`` [m^2] (minimum image), for the neighbour-list check."""
     n, dim = x.shape
+    half = 0.5 * dt
+    best = 0.0
     for i in range(n):
+        im = half / mass[i]
+        d2 = 0.0
         for a in range(dim):
-            xa = x[i, a] + dt * v[i, a]
+            dv = im * force[i, a]
+            vh = v[i, a] + dv
+            v[i, a] = vh
+            v_pred[i, a] = vh + dv
+            xa = x[i, a] + dt * vh
             if box_len[a] > 0.0:
                 xa = lo[a] + (xa - lo[a]) - box_len[a] * math.floor((xa - lo[a]) / box_len[a])
             x[i, a] = xa
+            dx = xa - x_ref[i, a]
+            if box_len[a] > 0.0:
+                dx -= box_len[a] * np.rint(dx / box_len[a])
+            d2 += dx * dx
+        if d2 > best:
+            best = d2
+        ii = half / inertia[i]
+        for a in range(3):
+            dw = ii * torque[i, a]
+            wh = omega[i, a] + dw
+            omega[i, a] = wh
+            omega_pred[i, a] = wh + dw
+    return best
+
+
+@njit(cache=True)
+def add_acceleration(force, mass, g):
+    """force += m g for a uniform acceleration g (dim,) [m/s^2]."""
+    n, dim = force.shape
+    for i in range(n):
+        for a in range(dim):
+            force[i, a] += mass[i] * g[a]

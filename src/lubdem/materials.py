@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lubdem.contact import registry
+from lubdem.contact.dispatch import PARAM_SLOTS
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,11 @@ class ContactTables:
     names: list[list[str]]  # model name per pair type, for reports
 
     @property
+    def flat_params(self) -> np.ndarray:
+        """Parameter rows as (nt * nt, PARAM_SLOTS), row ti * nt + tj (what the kernels read)."""
+        return self.params.reshape(-1, self.params.shape[-1])
+
+    @property
     def max_gap_range(self) -> float:
         return float(self.gap_range.max()) if self.gap_range.size else 0.0
 
@@ -60,7 +66,12 @@ def build_tables(materials: list[Material], default: ContactSpec,
         for j in range(nt):
             model = registry.get(specs[i][j].model)
             rows[i][j] = (model, model.build_row(**specs[i][j].params))
-    nparam = max(r[1].size for row in rows for r in row)
+    nparam = PARAM_SLOTS
+    for row in rows:
+        for model, r in row:
+            if r.size > PARAM_SLOTS:
+                raise ValueError(f"model '{model.name}' has {r.size} parameters; the kernels "
+                                 f"take at most PARAM_SLOTS = {PARAM_SLOTS}")
     tables = ContactTables(
         model=np.zeros((nt, nt), np.int32),
         params=np.zeros((nt, nt, nparam)),

@@ -134,20 +134,24 @@ def build_pair_list(x, radius, ptype, ids, gap_range, skin, lo, cell_size, ncell
 
 
 @njit(cache=True)
-def max_displacement_sq(x, x_ref, box_len):
-    """Largest squared displacement [m^2] since the reference positions (minimum image)."""
+def build_wall_list(x, radius, ptype, wall_point, wall_normal, wall_type, gap_range, skin,
+                    out):
+    """Fill ``out`` (cap, 2) int32 with (particle row, wall) candidates whose gap is below
+    gap_range + skin, ordered by row then wall; return their number (may exceed cap)."""
     n, dim = x.shape
-    best = 0.0
+    cap = out.shape[0]
+    count = 0
     for i in range(n):
-        d2 = 0.0
-        for a in range(dim):
-            dx = x[i, a] - x_ref[i, a]
-            if box_len[a] > 0.0:
-                dx -= box_len[a] * np.rint(dx / box_len[a])
-            d2 += dx * dx
-        if d2 > best:
-            best = d2
-    return best
+        for w in range(wall_point.shape[0]):
+            dist = 0.0
+            for a in range(dim):
+                dist += (x[i, a] - wall_point[w, a]) * wall_normal[w, a]
+            if dist - radius[i] < gap_range[ptype[i], wall_type[w]] + skin:
+                if count < cap:
+                    out[count, 0] = i
+                    out[count, 1] = w
+                count += 1
+    return count
 
 
 def pair_keys(ids: np.ndarray, pairs: np.ndarray) -> np.ndarray:
@@ -178,9 +182,40 @@ def cell_grid(x: np.ndarray, cutoff: float, lo_domain: np.ndarray, box_len: np.n
     return lo, extent / ncell, ncell
 
 
+def wall_keys(ids: np.ndarray, wall_pairs: np.ndarray, n_walls: int) -> np.ndarray:
+    """int64 keys identifying (particle id, wall) candidates."""
+    return ids[wall_pairs[:, 0]].astype(np.int64) * max(n_walls, 1) + wall_pairs[:, 1]
+
+
+def _fill_sized(kernel, args, cap: int):
+    """Run a list-building kernel, growing its output until the count fits (outside jit)."""
+    while True:
+        out = np.empty((cap, 2), np.int32)
+        count = kernel(*args, out)
+        if count <= cap:
+            return out, count
+        cap = int(count * 1.25) + 16
+
+
+def _carry_history(old_keys, old_hist, new_keys, hist) -> None:
+    """Copy the rows of ``old_hist`` whose key reappears in ``new_keys`` into ``hist``."""
+    if not old_keys.size:
+        return
+    order = np.argsort(old_keys)
+    pos = np.minimum(np.searchsorted(old_keys[order], new_keys), old_keys.size - 1)
+    hit = old_keys[order][pos] == new_keys
+    hist[: new_keys.size][hit] = old_hist[order][pos[hit]]
+
+
+def _active(keys_fn, rows, hist):
+    live = np.any(hist != 0.0, axis=1)
+    return (keys_fn(rows[live]), hist[live]) if live.any() else (np.zeros(0, np.int64), hist[:0])
+
+
 @dataclass
 class PairList:
-    """The Verlet pair list with its rebuild reference and per-pair history."""
+    """The Verlet lists (particle pairs and particle-wall candidates), their rebuild reference
+    and per-pair history."""
 
     pairs: np.ndarray  # (cap, 2) int32 row indices, lower id first
     npairs: int
@@ -188,50 +223,61 @@ class PairList:
     x_ref: np.ndarray  # (n, dim) positions at the last build [m]
     skin: float  # [m]
     builds: int = 0
+    wall_pairs: np.ndarray = None  # (capw, 2) int32 (particle row, wall index)
+    nwall: int = 0
+    wall_hist: np.ndarray = None  # (capw, HIST_SIZE) float64 history
+    wall_ref: np.ndarray = None  # (n_walls, 3) wall points at the last build [m]
 
     @classmethod
     def empty(cls, dim: int, skin: float) -> "PairList":
         return cls(np.zeros((0, 2), np.int32), 0, np.zeros((0, HIST_SIZE)), np.zeros((0, dim)),
-                   skin)
+                   skin, 0, np.zeros((0, 2), np.int32), 0, np.zeros((0, HIST_SIZE)),
+                   np.zeros((0, 3)))
 
-    def needs_rebuild(self, x: np.ndarray, box_len: np.ndarray) -> bool:
-        if self.x_ref.shape != x.shape:
+    def needs_rebuild(self, max_disp_sq: float, wall_point: np.ndarray,
+                      wall_normal: np.ndarray) -> bool:
+        """True once a particle may have closed half the skin against another particle, or
+        the whole skin against a (moving) wall. ``max_disp_sq`` [m^2]: the largest squared
+        particle displacement since the last build (from ``integrate.advance``)."""
+        if self.wall_ref.shape != wall_point.shape:
             return True
-        return max_displacement_sq(x, self.x_ref, box_len) > (0.5 * self.skin) ** 2
+        dp = math.sqrt(max_disp_sq)
+        dw = float(np.abs(np.sum((wall_point - self.wall_ref) * wall_normal, axis=1)).max(
+            initial=0.0))
+        return 2.0 * dp > self.skin or dp + dw > self.skin
 
-    def build(self, x, radius, ptype, ids, gap_range, lo_domain, box_len, *,
-              old_ids: np.ndarray | None = None) -> None:
-        """Rebuild the list and carry over the history of pairs still listed, matched by ids.
+    def build(self, x, radius, ptype, ids, gap_range, lo_domain, box_len, wall_point,
+              wall_normal, wall_type, *, old_ids: np.ndarray | None = None) -> None:
+        """Rebuild both lists and carry over the history of pairs still listed, matched by ids.
 
         ``old_ids`` are the ids the current rows of ``pairs`` referred to (defaults to ``ids``;
-        pass them when particles were removed or reordered since the last build).
+        pass them when particles were removed or reordered since the last build). Walls are
+        (w, 3) arrays at the current time.
         """
         old_ids = ids if old_ids is None else old_ids
-        old_pairs = self.pairs[: self.npairs]
-        old_hist = self.hist[: self.npairs]
-        active = np.any(old_hist != 0.0, axis=1)
-        old_keys = pair_keys(old_ids, old_pairs[active]) if active.any() else np.zeros(0, np.int64)
-        old_hist = old_hist[active]
+        n_walls = wall_point.shape[0]
+        old_keys, old_hist = _active(lambda r: pair_keys(old_ids, r), self.pairs[: self.npairs],
+                                     self.hist[: self.npairs])
+        old_wkeys, old_whist = _active(lambda r: wall_keys(old_ids, r, n_walls),
+                                       self.wall_pairs[: self.nwall],
+                                       self.wall_hist[: self.nwall])
 
         n = x.shape[0]
         cutoff = 2.0 * (radius.max() if n else 0.0) + float(gap_range.max()) + self.skin
         lo, cell_size, ncell = cell_grid(x, cutoff, lo_domain, box_len)
-        cap = max(self.pairs.shape[0], 8 * n, 16)
-        while True:
-            pairs = np.empty((cap, 2), np.int32)
-            npairs = build_pair_list(x, radius, ptype, ids, gap_range, self.skin, lo, cell_size,
-                                     ncell, box_len, pairs)
-            if npairs <= cap:
-                break
-            cap = int(npairs * 1.25) + 16  # overflow: reallocate outside compiled code
-        hist = np.zeros((cap, HIST_SIZE))
-        if old_keys.size:
-            new_keys = pair_keys(ids, pairs[:npairs])
-            order = np.argsort(old_keys)
-            pos = np.searchsorted(old_keys[order], new_keys)
-            pos = np.minimum(pos, old_keys.size - 1)
-            hit = old_keys[order][pos] == new_keys
-            hist[:npairs][hit] = old_hist[order][pos[hit]]
+        pairs, npairs = _fill_sized(
+            build_pair_list, (x, radius, ptype, ids, gap_range, self.skin, lo, cell_size, ncell,
+                              box_len), max(self.pairs.shape[0], 8 * n, 16))
+        hist = np.zeros((pairs.shape[0], HIST_SIZE))
+        _carry_history(old_keys, old_hist, pair_keys(ids, pairs[:npairs]), hist)
+        wpairs, nwall = _fill_sized(
+            build_wall_list, (x, radius, ptype, wall_point, wall_normal,
+                              np.asarray(wall_type, np.int32), gap_range, self.skin),
+            max(self.wall_pairs.shape[0], n, 16))
+        whist = np.zeros((wpairs.shape[0], HIST_SIZE))
+        _carry_history(old_wkeys, old_whist, wall_keys(ids, wpairs[:nwall], n_walls), whist)
         self.pairs, self.npairs, self.hist = pairs, npairs, hist
+        self.wall_pairs, self.nwall, self.wall_hist = wpairs, nwall, whist
         self.x_ref = x.copy()
+        self.wall_ref = np.array(wall_point, dtype=float)
         self.builds += 1

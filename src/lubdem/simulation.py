@@ -15,9 +15,8 @@ from typing import Callable, Protocol
 import numba
 import numpy as np
 
-from lubdem.contact import HIST_SIZE
 from lubdem.forces import DIAG_NAMES, NDIAG, chunk_bounds, contact_forces, reduce_chunks
-from lubdem.integrate import drift, kick
+from lubdem.integrate import add_acceleration, advance, kick
 from lubdem.materials import ContactTables, collision_time
 from lubdem.neighbors import PairList
 from lubdem.state import ParticleState
@@ -38,7 +37,7 @@ class Gravity:
     g: np.ndarray  # (dim,) [m/s^2]
 
     def add(self, state, v, omega, t, force, torque):
-        force += state.mass[:, None] * self.g[None, :]
+        add_acceleration(force, state.mass, self.g)
 
 
 @dataclass
@@ -60,8 +59,7 @@ class RunState:
     """Everything that evolves during a run."""
 
     particles: ParticleState
-    pairs: PairList
-    wall_hist: np.ndarray  # (n, n_walls, HIST_SIZE) particle-wall history
+    pairs: PairList  # particle pairs and particle-wall candidates, with their history
     time: float = 0.0  # [s]
     step: int = 0
     #: Integrated dissipation by mechanism [J] and work of non-contact forces [J].
@@ -69,11 +67,10 @@ class RunState:
     rng_state: dict = field(default_factory=dict)
 
     @classmethod
-    def initial(cls, particles: ParticleState, n_walls: int, skin: float, seed: int = 0):
+    def initial(cls, particles: ParticleState, skin: float, seed: int = 0):
         return cls(
             particles=particles,
             pairs=PairList.empty(particles.dim, skin),
-            wall_hist=np.zeros((particles.n, n_walls, HIST_SIZE)),
             rng_state=np.random.default_rng(seed).bit_generator.state,
         )
 
@@ -82,7 +79,9 @@ class RunState:
         pl = self.pairs
         d.update({"pairs/pairs": pl.pairs[: pl.npairs], "pairs/hist": pl.hist[: pl.npairs],
                   "pairs/x_ref": pl.x_ref, "pairs/skin": np.array(pl.skin),
-                  "pairs/builds": np.array(pl.builds), "wall_hist": self.wall_hist,
+                  "pairs/builds": np.array(pl.builds),
+                  "pairs/wall_pairs": pl.wall_pairs[: pl.nwall],
+                  "pairs/wall_hist": pl.wall_hist[: pl.nwall], "pairs/wall_ref": pl.wall_ref,
                   "time": np.array(self.time), "step": np.array(self.step)})
         d.update({f"energy/{k}": np.array(v) for k, v in self.energy.items()})
         d["rng_state"] = np.array(json.dumps(self.rng_state))
@@ -94,12 +93,15 @@ class RunState:
         particles = ParticleState.from_dict(
             {k.split("/", 1)[1]: v for k, v in d.items() if k.startswith("particles/")})
         pairs = np.asarray(d["pairs/pairs"], np.int32)
+        wall_pairs = np.asarray(d["pairs/wall_pairs"], np.int32)
         pl = PairList(pairs=pairs.copy(), npairs=pairs.shape[0],
                       hist=np.asarray(d["pairs/hist"], float).copy(),
                       x_ref=np.asarray(d["pairs/x_ref"], float).copy(),
-                      skin=float(d["pairs/skin"]), builds=int(d["pairs/builds"]))
+                      skin=float(d["pairs/skin"]), builds=int(d["pairs/builds"]),
+                      wall_pairs=wall_pairs.copy(), nwall=wall_pairs.shape[0],
+                      wall_hist=np.asarray(d["pairs/wall_hist"], float).copy(),
+                      wall_ref=np.asarray(d["pairs/wall_ref"], float).copy())
         return cls(particles=particles, pairs=pl,
-                   wall_hist=np.asarray(d["wall_hist"], float).copy(),
                    time=float(d["time"]), step=int(d["step"]),
                    energy={k.split("/", 1)[1]: float(v) for k, v in d.items()
                            if k.startswith("energy/")},
@@ -151,8 +153,7 @@ class Simulation:
             self._rebuild()
             self.compute_forces(state.particles.v, state.particles.omega)
         else:  # a restored state carries its pair list and the forces of its last step
-            self._chunks = chunk_bounds(state.pairs.pairs, state.pairs.npairs, state.particles.n,
-                                        self._fbuf.shape[0])
+            self._set_chunks()
 
     # -- set-up helpers ------------------------------------------------------------------
     def _alloc(self):
@@ -164,12 +165,17 @@ class Simulation:
         self._v_pred = np.empty_like(p.v)
         self._w_pred = np.empty_like(p.omega)
 
+    def _set_chunks(self):
+        pl, n, nchunks = self.state.pairs, self.state.particles.n, self._fbuf.shape[0]
+        self._chunks = chunk_bounds(pl.pairs, pl.npairs, n, nchunks)
+        self._wall_chunks = chunk_bounds(pl.wall_pairs, pl.nwall, n, nchunks, by_first=True)
+
     def _rebuild(self, old_ids=None):
-        p = self.state.particles
+        p, w = self.state.particles, self.system.walls
         self.state.pairs.build(p.x, p.radius, p.type, p.id, self.system.tables.gap_range,
-                               self._lo, self._box_len, old_ids=old_ids)
-        self._chunks = chunk_bounds(self.state.pairs.pairs, self.state.pairs.npairs, p.n,
-                                    self._fbuf.shape[0])
+                               self._lo, self._box_len, w.points_at(self.state.time), w.normal,
+                               w.type, old_ids=old_ids)
+        self._set_chunks()
 
     def rebuild_neighbors(self):
         """Force a pair-list rebuild now (history is carried over)."""
@@ -181,10 +187,11 @@ class Simulation:
         s, st = self.state, self.system
         p = s.particles
         w = st.walls
-        contact_forces(p.x, v, omega, p.radius, p.mass, p.type, s.pairs.pairs, self._chunks,
-                       w.points_at(s.time), w.normal, w.velocity, w.type, st.tables.model,
-                       st.tables.params, st.tables.gap_range, self._box_len, st.dt,
-                       s.pairs.hist, s.wall_hist.reshape(p.n * w.count, HIST_SIZE),
+        pl = s.pairs
+        contact_forces(p.x, v, omega, p.radius, p.mass, p.type, pl.pairs, self._chunks,
+                       pl.wall_pairs, self._wall_chunks, w.points_at(s.time), w.normal,
+                       w.velocity, w.type, st.tables.model, st.tables.flat_params,
+                       st.tables.gap_range, self._box_len, st.dt, pl.hist, pl.wall_hist,
                        self._fbuf, self._tbuf, self._diag)
         reduce_chunks(self._fbuf, self._tbuf, p.force, p.torque)
         d = self._diag.sum(axis=0)
@@ -197,19 +204,17 @@ class Simulation:
         s, dt = self.state, self.system.dt
         p = s.particles
         half = 0.5 * dt
-        kick(p.v, p.omega, p.force, p.torque, p.mass, p.inertia, half, p.v, p.omega)
-        drift(p.x, p.v, dt, self._lo, self._box_len)
+        disp2 = advance(p.x, p.v, p.omega, p.force, p.torque, p.mass, p.inertia, dt, self._lo,
+                        self._box_len, s.pairs.x_ref, self._v_pred, self._w_pred)
         s.time = (s.step + 1) * dt
         s.step += 1
-        if s.pairs.needs_rebuild(p.x, self._box_len):
+        w = self.system.walls
+        if s.pairs.needs_rebuild(disp2, w.points_at(s.time), w.normal):
             self._rebuild()
-        kick(p.v, p.omega, p.force, p.torque, p.mass, p.inertia, half, self._v_pred, self._w_pred)
         self.compute_forces(self._v_pred, self._w_pred)
         kick(p.v, p.omega, p.force, p.torque, p.mass, p.inertia, half, p.v, p.omega)
-        e = s.energy
-        e["dashpot_dissipation"] += self.diagnostics["dashpot_power"] * dt
-        e["lubrication_dissipation"] += self.diagnostics["lubrication_power"] * dt
-        e["friction_dissipation"] += self.diagnostics["friction_power"] * dt
+        for key in ENERGY_KEYS:
+            s.energy[key] += self.diagnostics[key]
         for obs in self.observers:
             obs(self)
 
@@ -233,7 +238,6 @@ class Simulation:
         old_ids = s.particles.id
         keep = ~remove
         s.particles = s.particles.take(keep)
-        s.wall_hist = s.wall_hist[keep]
         s.pairs.x_ref = s.pairs.x_ref[keep]
         self._alloc()
         self._rebuild(old_ids=old_ids)

@@ -32,7 +32,7 @@ def make_sim(x, v=None, *, radius=1e-3, density=2650.0, spec: ContactSpec | None
     skin = skin if skin is not None else 0.3 * float(np.max(p.radius))
     providers = [Gravity(np.asarray(gravity, float))] if gravity is not None else []
     system = System(dim, domain or Domain(dim), walls, tables, dt, skin, threads, providers)
-    return Simulation(system, RunState.initial(p, walls.count, skin))
+    return Simulation(system, RunState.initial(p, skin))
 
 
 def floor(dim: int, height: float = 0.0, velocity=None) -> Walls:

@@ -5,15 +5,18 @@ loop cacheable across processes: Numba cannot cache a function that closes over 
 function. To add a model, give it the next id here and a branch below, and register it in
 ``registry.py``.
 
-Every pair law has the signature
-    law(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, hist, k)
-      -> (fn, ftx, fty, ftz, e_elastic, p_dashpot, p_lubrication, p_friction)
+Every pair law is a pure function of scalars and tuples,
+    law(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
+      -> (fn, ftx, fty, ftz, e_elastic, loss_dashpot, loss_lubrication, loss_friction, s_new)
 h [m] surface gap (< 0 overlap); n unit normal from i to j; vn [m/s] approach speed (> 0
 approaching); v_t [m/s] tangential velocity of i's contact point relative to j's; r_eff [m],
 m_eff [kg] reduced radius and mass; dt [s] time step (for implicit per-pair integration);
-p the pair type's parameter row; hist[k] the pair's history slot (written in place).
-Outputs: fn [N] normal force (> 0 repulsive), f_t [N] tangential force on i, elastic energy [J]
-and dissipation rates [W] by mechanism (for energy budgets).
+p the pair type's parameter row as a PARAM_SLOTS-tuple; s the pair's history as a
+HIST_SIZE-tuple, returned updated as s_new (zeros once the pair no longer interacts).
+Tuples rather than array views keep the inlined law free of reference counting in the loop.
+Outputs: fn [N] normal force (> 0 repulsive), f_t [N] tangential force on i, elastic energy
+stored in the contact [J] and the energy dissipated over this step [J] by mechanism (for
+energy budgets; energies rather than rates so no law divides by dt).
 """
 
 from __future__ import annotations
@@ -29,8 +32,20 @@ KELVIN_VOIGT = 0
 HIST_SIZE = 4
 
 
-@njit(cache=True, inline="always")
-def pair_law(model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, hist, k):
+#: Parameter columns a model may use (the width of the parameter tables).
+PARAM_SLOTS = 12
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def pair_law(model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
     if model == KELVIN_VOIGT:
-        return kelvin_voigt_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, hist, k)
-    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return kelvin_voigt_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
+    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def param_row(params, pt):
+    """Row ``pt`` of the (n_pair_types, PARAM_SLOTS) table as a tuple."""
+    return (params[pt, 0], params[pt, 1], params[pt, 2], params[pt, 3], params[pt, 4],
+            params[pt, 5], params[pt, 6], params[pt, 7], params[pt, 8], params[pt, 9],
+            params[pt, 10], params[pt, 11])

@@ -80,18 +80,22 @@ def collision_time(row: np.ndarray, m_eff: float) -> float:
     return math.pi / (math.sqrt(k / m_eff) * math.sqrt(1.0 - zeta * zeta))
 
 
-@njit(cache=True, inline="always")
-def spring_dashpot(delta, vn, k, zeta, m_eff, dt, hist, kk):
-    """Return (F_n, elastic energy, dashpot power) for overlap delta [m], approach speed vn.
+@njit(cache=True, inline="always", error_model="numpy")
+def spring_dashpot(delta, vn, k, zeta, m_eff, dt, state):
+    """Return (F_n [N], elastic energy [J], dashpot loss over the step [J], new state) for
+    overlap delta [m] and approach speed vn [m/s].
 
     The dashpot is weighted by the in-contact fraction phi of the kick interval (module doc);
-    hist[kk, 3] is 0 before contact, else 1 + the fraction prepaid for the next interval.
+    ``state`` is 0 before contact, else 1 + the fraction prepaid for the next interval.
     """
     cn = 2.0 * zeta * math.sqrt(m_eff * k)
     travel = abs(vn) * dt
+    if state == 1.0 and 2.0 * delta >= travel and (
+            vn >= 0.0 or (delta + vn * dt) * m_eff > 0.5 * k * delta * dt * dt):
+        # Well inside the contact and staying there: phi = 1, no prepayment (same as below).
+        return k * delta + cn * vn, 0.5 * k * delta * delta, cn * vn * vn * dt, 1.0
     ratio = delta / travel if travel > 0.0 else 1e300
     phi = min(1.0, 0.5 + ratio)
-    state = hist[kk, 3]
     if state == 0.0:
         phi += min(1.0, max(0.0, ratio - 0.5))
     else:
@@ -100,25 +104,21 @@ def spring_dashpot(delta, vn, k, zeta, m_eff, dt, hist, kk):
     if vn < 0.0 and delta + vn * dt - 0.5 * k * delta / m_eff * dt * dt <= 0.0:
         prepay = min(1.0, max(0.0, ratio - 0.5))
         phi += prepay
-    hist[kk, 3] = 1.0 + prepay
     cn *= phi
-    return k * delta + cn * vn, 0.5 * k * delta * delta, cn * vn * vn
+    return k * delta + cn * vn, 0.5 * k * delta * delta, cn * vn * vn * dt, 1.0 + prepay
 
 
-@njit(cache=True, inline="always")
-def kelvin_voigt_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, hist, k):
-    """Kelvin-Voigt pair law: (fn, ftx, fty, ftz, e_elastic, p_dashpot, p_lub, p_friction)."""
+@njit(cache=True, inline="always", error_model="numpy")
+def kelvin_voigt_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
+    """Kelvin-Voigt pair law: (fn, ftx, fty, ftz, e_elastic, dashpot, lubrication, friction
+    losses over the step, new history)."""
     if h >= 0.0:
-        hist[k, 0] = 0.0
-        hist[k, 1] = 0.0
-        hist[k, 2] = 0.0
-        hist[k, 3] = 0.0
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0)
     kn = p[K_N] + p[K_N_PER_MASS] * m_eff
-    fn, e_n, p_n = spring_dashpot(-h, vn, kn, p[ZETA], m_eff, dt, hist, k)
+    fn, e_n, l_n, state = spring_dashpot(-h, vn, kn, p[ZETA], m_eff, dt, s[3])
     kt = p[KT_RATIO] * kn
-    ct = 2.0 * p[ZETA_T] * math.sqrt(m_eff * kt)
-    ftx, fty, ftz, e_t, p_t, p_f = coulomb_spring(
-        nx, ny, nz, vtx, vty, vtz, fn, kt, ct, p[FRICTION], dt, hist, k
+    ct = 2.0 * p[ZETA_T] * math.sqrt(m_eff * kt) if p[ZETA_T] != 0.0 else 0.0
+    ftx, fty, ftz, e_t, l_t, l_f, sx, sy, sz = coulomb_spring(
+        nx, ny, nz, vtx, vty, vtz, fn, kt, ct, p[FRICTION], dt, s[0], s[1], s[2]
     )
-    return fn, ftx, fty, ftz, e_n + e_t, p_n + p_t, 0.0, p_f
+    return fn, ftx, fty, ftz, e_n + e_t, l_n + l_t, 0.0, l_f, (sx, sy, sz, state)
