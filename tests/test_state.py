@@ -1,8 +1,10 @@
 """The run state serialises whole; threads change only the summation order."""
 
 import numpy as np
+import pytest
 
 from lubdem.simulation import RunState, Simulation
+from lubdem.testing import floor, kv_spec, make_sim
 from test_history import pile
 
 
@@ -33,3 +35,27 @@ def test_two_threads_match_one_thread_and_are_deterministic():
     one, two, two_again = runs
     assert np.array_equal(two.x, two_again.x) and np.array_equal(two.v, two_again.v)
     np.testing.assert_allclose(two.x, one.x, rtol=1e-9, atol=1e-12)
+
+
+def sliding_group():
+    x = np.array([[0.0, 0.0, 0.999e-3], [1.99e-3, 0.1e-3, 0.999e-3], [0.03, 0, 0.999e-3],
+                  [-0.03, 0.0, 2e-3], [0.01, 0.01, 0.999e-3]])
+    v = np.array([[0.05, 0.0, 0], [-0.02, 0.03, 0.0], [0.01, 0, 0], [0, 0, 0], [0.02, 0, 0]])
+    return make_sim(x, v, spec=kv_spec(0.5, friction=0.3), dt=1e-6, walls=floor(3),
+                    gravity=[0, 0, -9.81])
+
+
+def test_spatial_sorting_changes_order_not_physics():
+    a, b = sliding_group(), sliding_group()
+    a.system.sort_interval = 0
+    b.system.sort_interval = 50
+    b.run_steps(52)  # sorted at step 50, while pair and wall contacts carry history
+    assert np.any(b.state.pairs.hist) and np.any(b.state.pairs.wall_hist)
+    b.run_steps(248)
+    a.run_steps(300)
+    pa, pb = a.state.particles, b.state.particles
+    assert not np.array_equal(pb.id, np.arange(pb.n))  # rows really were reordered
+    by_id = np.argsort(pb.id)
+    for key in ("x", "v", "omega"):
+        assert np.array_equal(getattr(pb, key)[by_id], getattr(pa, key))
+    assert a.state.energy == b.state.energy

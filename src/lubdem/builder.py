@@ -95,7 +95,8 @@ def build(cfg: Config) -> tuple[System, RunState]:
     g = cfg.run.gravity if cfg.run.gravity is not None else ([0.0, -9.81] if dim == 2
                                                              else [0.0, 0.0, -9.81])
     system = System(dim=dim, domain=domain, walls=walls, tables=tables, dt=dt, skin=skin,
-                    threads=cfg.run.threads, providers=[Gravity(np.array(g, float))])
+                    threads=cfg.run.threads, providers=[Gravity(np.array(g, float))],
+                    sort_interval=cfg.run.sort_interval)
     state = RunState.initial(particles, skin, cfg.run.seed)
     state.rng_state = rng.bit_generator.state
     return system, state

@@ -38,6 +38,7 @@ class RunConfig(_Strict):
     threads: Annotated[int, Field(ge=1, le=256)] = 1
     gravity: Vec | None = None  # [m/s^2]; default (0, -9.81) in 2D, (0, 0, -9.81) in 3D
     skin: PosFloat | None = None  # neighbour-list skin [m]; default 0.3 * largest radius
+    sort_interval: Annotated[int, Field(ge=0)] = 1000  # steps between spatial re-sorts (0: never)
     vtk: bool = True  # write ParaView files
 
 

@@ -154,11 +154,26 @@ def build_wall_list(x, radius, ptype, wall_point, wall_normal, wall_type, gap_ra
     return count
 
 
+def cell_order(x: np.ndarray, cutoff: float, lo_domain: np.ndarray,
+               box_len: np.ndarray) -> np.ndarray:
+    """Row order that sorts particles by neighbour cell (stable), so that particles close in
+    space are close in memory and the force loop reads cached data."""
+    lo, cell_size, ncell = cell_grid(x, cutoff, lo_domain, box_len)
+    cc = _cell_coords(x, lo, cell_size, ncell, box_len)
+    flat = (cc[:, 0] * ncell[1] + cc[:, 1]) * ncell[2] + cc[:, 2]
+    return np.argsort(flat, kind="stable")
+
+
 def pair_keys(ids: np.ndarray, pairs: np.ndarray) -> np.ndarray:
     """int64 keys identifying pairs by their particles' ids (lower id first)."""
     a = ids[pairs[:, 0]].astype(np.int64)
     b = ids[pairs[:, 1]].astype(np.int64)
     return (a << 32) | b
+
+
+def list_cutoff(radius: np.ndarray, gap_range: np.ndarray, skin: float) -> float:
+    """Largest centre distance [m] at which a pair is listed: the cell size lower bound."""
+    return 2.0 * (float(radius.max()) if radius.size else 0.0) + float(gap_range.max()) + skin
 
 
 def cell_grid(x: np.ndarray, cutoff: float, lo_domain: np.ndarray, box_len: np.ndarray):
@@ -263,7 +278,7 @@ class PairList:
                                        self.wall_hist[: self.nwall])
 
         n = x.shape[0]
-        cutoff = 2.0 * (radius.max() if n else 0.0) + float(gap_range.max()) + self.skin
+        cutoff = list_cutoff(radius, gap_range, self.skin)
         lo, cell_size, ncell = cell_grid(x, cutoff, lo_domain, box_len)
         pairs, npairs = _fill_sized(
             build_pair_list, (x, radius, ptype, ids, gap_range, self.skin, lo, cell_size, ncell,

@@ -18,7 +18,7 @@ import numpy as np
 from lubdem.forces import DIAG_NAMES, NDIAG, chunk_bounds, contact_forces, reduce_chunks
 from lubdem.integrate import add_acceleration, advance, kick
 from lubdem.materials import ContactTables, collision_time
-from lubdem.neighbors import PairList
+from lubdem.neighbors import PairList, cell_order, list_cutoff
 from lubdem.state import ParticleState
 from lubdem.walls import Domain, Walls
 
@@ -52,6 +52,10 @@ class System:
     skin: float  # neighbour-list skin [m]
     threads: int = 1
     providers: list = field(default_factory=list)  # ForceProvider objects
+    #: Re-sort particle rows by neighbour cell every this many steps (0: never). The schedule
+    #: depends on the step count only, so a run stays reproducible whatever else triggers
+    #: neighbour-list rebuilds.
+    sort_interval: int = 1000
 
 
 @dataclass
@@ -204,6 +208,9 @@ class Simulation:
         s, dt = self.state, self.system.dt
         p = s.particles
         half = 0.5 * dt
+        interval = self.system.sort_interval
+        if interval and s.step and s.step % interval == 0:
+            self.sort_particles()
         disp2 = advance(p.x, p.v, p.omega, p.force, p.torque, p.mass, p.inertia, dt, self._lo,
                         self._box_len, s.pairs.x_ref, self._v_pred, self._w_pred)
         s.time = (s.step + 1) * dt
@@ -228,7 +235,23 @@ class Simulation:
         """Number of steps that cover ``duration`` [s] from the current time."""
         return max(0, int(round(duration / self.system.dt)))
 
-    # -- particle removal ------------------------------------------------------------------
+    # -- particle order and removal -------------------------------------------------------------
+    def sort_particles(self) -> None:
+        """Reorder particle rows by neighbour cell (spatial locality) and rebuild the lists;
+        ids, history and physics are unchanged (only the summation order of forces is)."""
+        s = self.state
+        p = s.particles
+        cutoff = list_cutoff(p.radius, self.system.tables.gap_range, s.pairs.skin)
+        order = cell_order(p.x, cutoff, self._lo, self._box_len)
+        if np.array_equal(order, np.arange(p.n)):
+            self._rebuild()
+            return
+        old_ids = p.id.copy()
+        p.permute(order)
+        s.pairs.x_ref[...] = s.pairs.x_ref[order]
+        self._rebuild(old_ids=old_ids)
+
+
     def remove_particles(self, remove: np.ndarray) -> int:
         """Remove particles where ``remove`` is True; pair history survives by id."""
         remove = np.asarray(remove, bool)

@@ -85,6 +85,12 @@ class ParticleState:
             dim=self.dim, **{k: getattr(self, k)[rows].copy() for k in self._per_particle_fields()}
         )
 
+    def permute(self, order: np.ndarray) -> None:
+        """Reorder rows in place (arrays keep their identity, so references stay valid)."""
+        for k in self._per_particle_fields():
+            arr = getattr(self, k)
+            arr[...] = arr[order]
+
     def concatenate(self, other: "ParticleState") -> "ParticleState":
         if other.dim != self.dim:
             raise ValueError("cannot join states of different dimension")
