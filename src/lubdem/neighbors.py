@@ -40,6 +40,14 @@ def _cell_coords(x, lo, cell_size, ncell, box_len):
     return cc
 
 
+@njit(cache=True, inline="always")
+def _neighbor_cell(c, ncell, period):
+    """Cell index c along one axis, wrapped on a periodic axis; -1 if outside the grid."""
+    if period > 0.0:
+        return c % ncell
+    return c if 0 <= c < ncell else -1
+
+
 @njit(cache=True)
 def build_pair_list(x, radius, ptype, ids, gap_range, skin, lo, cell_size, ncell, box_len, pairs):
     """Fill ``pairs`` (cap, 2) int32 and return the number of pairs found (may exceed cap).
@@ -80,22 +88,16 @@ def build_pair_list(x, radius, ptype, ids, gap_range, skin, lo, cell_size, ncell
     for i in range(n):
         nb = 0
         for ox in range(lo_off[0], hi_off[0] + 1):
-            cx = cc[i, 0] + ox
-            if box_len[0] > 0.0:
-                cx = cx % ncell[0]
-            elif cx < 0 or cx >= ncell[0]:
+            cx = _neighbor_cell(cc[i, 0] + ox, ncell[0], box_len[0])
+            if cx < 0:
                 continue
             for oy in range(lo_off[1], hi_off[1] + 1):
-                cy = cc[i, 1] + oy
-                if box_len[1] > 0.0:
-                    cy = cy % ncell[1]
-                elif cy < 0 or cy >= ncell[1]:
+                cy = _neighbor_cell(cc[i, 1] + oy, ncell[1], box_len[1])
+                if cy < 0:
                     continue
                 for oz in range(lo_off[2], hi_off[2] + 1):
-                    cz = cc[i, 2] + oz
-                    if box_len[2] > 0.0:
-                        cz = cz % ncell[2]
-                    elif cz < 0 or cz >= ncell[2]:
+                    cz = _neighbor_cell(cc[i, 2] + oz, ncell[2], box_len[2])
+                    if cz < 0:
                         continue
                     f = (cx * ncell[1] + cy) * ncell[2] + cz
                     for m in range(count[f], count[f + 1]):
