@@ -32,6 +32,16 @@ def _run(args) -> int:
     return 0
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
+    return value
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="lubdem", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="store_true", help="print the version and exit")
@@ -39,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     run = sub.add_parser("run", help="run one simulation from a TOML config")
     run.add_argument("config", help="TOML config file")
     run.add_argument("--out", required=True, help="run directory to write")
-    run.add_argument("--threads", type=int, default=None, help="override run.threads")
+    run.add_argument("--threads", type=_positive_int, default=None, help="override run.threads")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     snap = sub.add_parser("snapshot", help="PNG of one frame of a run, grains coloured by speed")
     snap.add_argument("run_dir", help="run directory (holding run.h5)")
