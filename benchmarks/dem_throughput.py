@@ -13,7 +13,9 @@ The problem
     collision time / 50 (about 1.5 us); gravity -9.81 m/s^2 along z; plane walls on the six
     faces of the box (``domain.walls = true``), walls of the same material. The run is set up
     through ``lubdem.config.parse_config`` + ``lubdem.builder.build`` (walls, tables, dt, skin
-    0.3 r, gravity); only the particles are made here, as a lattice.
+    0.3 r, gravity); only the particles are made here, as a lattice. The contact energy
+    bookkeeping (``run.energy_budget``, elastic energy and losses by mechanism, a diagnostic
+    that other DEM codes do not compute by default) is off unless ``--energy-budget``.
 
 How the bed is made "settled"
     Settling 1e5 poured grains would take far longer than the benchmark, so the bed is built
@@ -196,7 +198,7 @@ def lattice(n: int, kind: str, radius: float, mass: float, k_n: float):
     raise ValueError(f"unknown lattice '{kind}'")
 
 
-def make_simulation(n: int, threads: int, model: str, kind: str):
+def make_simulation(n: int, threads: int, model: str, kind: str, energy_budget: bool = False):
     from lubdem.builder import build
     from lubdem.config import parse_config
     from lubdem.simulation import RunState, Simulation
@@ -212,7 +214,7 @@ def make_simulation(n: int, threads: int, model: str, kind: str):
     centre = (0.5 * (lo + hi)).tolist()
     cfg = parse_config({
         "run": {"dim": 3, "duration": 1.0, "threads": threads, "gravity": [0.0, 0.0, -GRAVITY],
-                "vtk": False},
+                "vtk": False, "energy_budget": energy_budget},
         "domain": {"lo": lo.tolist(), "hi": hi.tolist(), "walls": True, "wall_material": "grain"},
         "materials": [{"name": "grain", "density": DENSITY}],
         "contact": contact,
@@ -243,11 +245,11 @@ def contact_counts(sim) -> tuple[float, float, int, int]:
 
 
 def run_case(n: int, threads: int, model: str, kind: str, steps: int, warmup: int,
-             relax: int) -> dict:
+             relax: int, energy_budget: bool = False) -> dict:
     import numba
 
     t0 = time.perf_counter()
-    sim, shape = make_simulation(n, threads, model, kind)
+    sim, shape = make_simulation(n, threads, model, kind, energy_budget)
     t_build = time.perf_counter() - t0
     p = sim.state.particles
     t0 = time.perf_counter()
@@ -273,7 +275,7 @@ def run_case(n: int, threads: int, model: str, kind: str, steps: int, warmup: in
         "particle_steps_per_s": n * steps / seconds,
         "peak_rss_bytes": rss_kib * 1024,
         "numba_threads": numba.get_num_threads(), "threading_layer": numba.threading_layer(),
-        "lattice": kind, "shape": list(shape),
+        "lattice": kind, "shape": list(shape), "energy_budget": energy_budget,
         "dt": sim.system.dt, "steps": steps, "seconds": seconds, "build_s": t_build,
         "relax_s": t_relax, "relax_steps": relax,
         "contacts_per_particle": z_pair, "wall_contacts_per_particle": z_wall,
@@ -292,6 +294,8 @@ def spawn(n: int, threads: int, args) -> dict:
     cmd = [sys.executable, str(Path(__file__).resolve()), "--case", str(n), str(threads),
            "--model", args.model, "--lattice", args.lattice, "--steps", str(args.steps),
            "--warmup", str(args.warmup), "--relax", str(args.relax)]
+    if args.energy_budget:
+        cmd.append("--energy-budget")
     out = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if out.returncode != 0:
         sys.stderr.write(out.stderr)
@@ -311,6 +315,8 @@ def main(argv=None) -> None:
     ap.add_argument("--warmup", type=int, default=20, help="untimed steps before timing")
     ap.add_argument("--relax", type=int, default=300, help="damped relaxation steps")
     ap.add_argument("--json", action="store_true", help="one JSON object per case")
+    ap.add_argument("--energy-budget", action="store_true",
+                    help="also book contact energies and losses (run.energy_budget = true)")
     ap.add_argument("--case", type=int, nargs=2, metavar=("N", "THREADS"),
                     help=argparse.SUPPRESS)  # internal: run one case, print a JSON line
     args = ap.parse_args(argv)
@@ -318,12 +324,13 @@ def main(argv=None) -> None:
     if args.case:
         n, t = args.case
         print(json.dumps(run_case(n, t, args.model, args.lattice, args.steps, args.warmup,
-                                  args.relax)))
+                                  args.relax, args.energy_budget)))
         return
 
     log = sys.stderr if args.json else sys.stdout
     print(f"# lubdem DEM throughput: model={args.model}, lattice={args.lattice}, "
           f"steps={args.steps}, warmup={args.warmup}, relax={args.relax}, "
+          f"energy_budget={args.energy_budget}, "
           f"contact={CONTACT_MODELS[args.model]}", file=log, flush=True)
     spawn(BASELINE_N, 1, argparse.Namespace(**{**vars(args), "steps": 2, "warmup": 1,
                                                 "relax": 1}))  # compile / fill the cache

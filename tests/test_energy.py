@@ -39,3 +39,16 @@ def test_energy_budget_closes_with_friction():
 @pytest.mark.slow
 def test_energy_budget_closes_while_a_bed_settles():
     assert budget_error(box_of_grains(150, 0.5), 120000) < 0.01
+
+
+def test_energy_bookkeeping_off_changes_nothing_but_the_energies():
+    a, b = box_of_grains(30, 0.5), box_of_grains(30, 0.5)
+    b.system.track_energy = False
+    b._alloc()
+    a.run_steps(3000)
+    b.run_steps(3000)
+    assert np.array_equal(a.state.particles.x, b.state.particles.x)
+    assert np.array_equal(a.state.particles.v, b.state.particles.v)
+    assert np.isnan(b.diagnostics["elastic_energy"])
+    assert np.isnan(b.state.energy["friction_dissipation"])
+    assert a.state.energy["friction_dissipation"] > 0

@@ -96,7 +96,7 @@ def build(cfg: Config) -> tuple[System, RunState]:
                                                              else [0.0, 0.0, -9.81])
     system = System(dim=dim, domain=domain, walls=walls, tables=tables, dt=dt, skin=skin,
                     threads=cfg.run.threads, providers=[Gravity(np.array(g, float))],
-                    sort_interval=cfg.run.sort_interval)
+                    sort_interval=cfg.run.sort_interval, track_energy=cfg.run.energy_budget)
     state = RunState.initial(particles, skin, cfg.run.seed)
     state.rng_state = rng.bit_generator.state
     return system, state

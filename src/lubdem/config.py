@@ -40,6 +40,7 @@ class RunConfig(_Strict):
     skin: PosFloat | None = None  # neighbour-list skin [m]; default 0.3 * largest radius
     sort_interval: Annotated[int, Field(ge=0)] = 1000  # steps between spatial re-sorts (0: never)
     vtk: bool = True  # write ParaView files
+    energy_budget: bool = True  # book contact elastic energy and dissipation by mechanism
 
 
 class DomainConfig(_Strict):

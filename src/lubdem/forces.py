@@ -34,6 +34,12 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                    params, gap_range, box_len, dt, hist, wall_hist, fbuf, tbuf, diag):
     """Accumulate contact forces into fbuf/tbuf (nchunks, n, 3) and diagnostics (nchunks, 4).
 
+    The buffers must hold zeros, or forces to add to, on entry: ``add_chunks_and_kick``
+    leaves them zeroed after summing them.
+
+    With ``diag=None`` Numba prunes the energy bookkeeping at compile time, and the laws'
+    energy outputs are never computed (about 10 % of a step in a dense bed).
+
     x, v (n, dim); omega (n, 3); radius, mass (n,); ptype (n,); pairs (cap, 2) with
     chunk_start (nchunks + 1,) the pair ranges of each chunk; wall_pairs (capw, 2) the
     (particle, wall) candidates with wall_chunk_start; walls as (w, 3) arrays at the current
@@ -57,8 +63,6 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     for c in prange(nchunks):
         fb = fbuf[c]
         tb = tbuf[c]
-        fb[:, :] = 0.0
-        tb[:, :] = 0.0
         e_elastic = 0.0
         loss_dash = 0.0
         loss_lub = 0.0
@@ -129,10 +133,11 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
             tb[j, 0] += lj * cx
             tb[j, 1] += lj * cy
             tb[j, 2] += lj * cz
-            e_elastic += e_el
-            loss_dash += p_d
-            loss_lub += p_l
-            loss_fric += p_f
+            if diag is not None:
+                e_elastic += e_el
+                loss_dash += p_d
+                loss_lub += p_l
+                loss_fric += p_f
         # Wall candidates of this chunk's particles.
         for kw in range(wall_chunk_start[c], wall_chunk_start[c + 1]):
             i = wall_pairs[kw, 0]
@@ -174,32 +179,47 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
             tb[i, 0] += l * (ny * ftz - nz * fty)
             tb[i, 1] += l * (nz * ftx - nx * ftz)
             tb[i, 2] += l * (nx * fty - ny * ftx)
-            e_elastic += e_el
-            loss_dash += p_d
-            loss_lub += p_l
-            loss_fric += p_f
-        diag[c, 0] = e_elastic
-        diag[c, 1] = loss_dash
-        diag[c, 2] = loss_lub
-        diag[c, 3] = loss_fric
+            if diag is not None:
+                e_elastic += e_el
+                loss_dash += p_d
+                loss_lub += p_l
+                loss_fric += p_f
+        if diag is not None:
+            diag[c, 0] = e_elastic
+            diag[c, 1] = loss_dash
+            diag[c, 2] = loss_lub
+            diag[c, 3] = loss_fric
 
 
 @njit(cache=True)
-def reduce_chunks(fbuf, tbuf, force, torque):
-    """force (n, dim), torque (n, 3) = sums over chunks, in chunk order."""
+def add_chunks_and_kick(fbuf, tbuf, force, torque, v, omega, mass, inertia, h):
+    """force (n, dim) = the chunk buffers summed in chunk order, likewise torque (n, 3), and
+    the buffers reset to zero for the next evaluation; then, if h != 0, the closing half kick
+    v += h F/m, omega += h T/I in the same pass."""
     nchunks, n, _ = fbuf.shape
     dim = force.shape[1]
     for i in range(n):
         for a in range(dim):
-            s = fbuf[0, i, a]
+            f = fbuf[0, i, a]
+            fbuf[0, i, a] = 0.0
             for c in range(1, nchunks):
-                s += fbuf[c, i, a]
-            force[i, a] = s
+                f += fbuf[c, i, a]
+                fbuf[c, i, a] = 0.0
+            force[i, a] = f
         for a in range(3):
-            s = tbuf[0, i, a]
+            t = tbuf[0, i, a]
+            tbuf[0, i, a] = 0.0
             for c in range(1, nchunks):
-                s += tbuf[c, i, a]
-            torque[i, a] = s
+                t += tbuf[c, i, a]
+                tbuf[c, i, a] = 0.0
+            torque[i, a] = t
+        if h != 0.0:
+            im = h / mass[i]
+            for a in range(dim):
+                v[i, a] += im * force[i, a]
+            ii = h / inertia[i]
+            for a in range(3):
+                omega[i, a] += ii * torque[i, a]
 
 
 def chunk_bounds(pairs: np.ndarray, npairs: int, n: int, nchunks: int,

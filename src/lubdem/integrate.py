@@ -9,7 +9,8 @@ One step of size dt, with F(x, v) possibly velocity dependent (dashpots, drag, l
     v_{n+1} = v_half + dt/2 a_{n+1}              (kick)
 
 and the same for angular velocity with torque / I (spheres: no orientation is needed for the
-dynamics). Without velocity-dependent forces this is the symplectic velocity Verlet scheme; the
+dynamics). ``advance`` does the first three lines in one pass; the closing kick is fused with
+the summation of the force buffers (``forces.add_chunks_and_kick``). Without velocity-dependent forces this is the symplectic velocity Verlet scheme; the
 predictor makes velocity-dependent forces second-order accurate, instead of the first-order
 lag of evaluating them with v_half.
 """
@@ -20,19 +21,6 @@ import math
 
 import numpy as np
 from numba import njit
-
-
-@njit(cache=True)
-def kick(v, omega, force, torque, mass, inertia, h, v_out, omega_out):
-    """v_out = v + h F/m, omega_out = omega + h T/I (out arrays may alias the inputs)."""
-    n, dim = v.shape
-    for i in range(n):
-        im = h / mass[i]
-        for a in range(dim):
-            v_out[i, a] = v[i, a] + im * force[i, a]
-        ii = h / inertia[i]
-        for a in range(3):
-            omega_out[i, a] = omega[i, a] + ii * torque[i, a]
 
 
 @njit(cache=True)

@@ -15,8 +15,8 @@ from typing import Callable, Protocol
 import numba
 import numpy as np
 
-from lubdem.forces import DIAG_NAMES, NDIAG, chunk_bounds, contact_forces, reduce_chunks
-from lubdem.integrate import add_acceleration, advance, kick
+from lubdem.forces import DIAG_NAMES, NDIAG, add_chunks_and_kick, chunk_bounds, contact_forces
+from lubdem.integrate import add_acceleration, advance
 from lubdem.materials import ContactTables, collision_time
 from lubdem.neighbors import PairList, cell_order, list_cutoff
 from lubdem.state import ParticleState
@@ -56,6 +56,9 @@ class System:
     #: depends on the step count only, so a run stays reproducible whatever else triggers
     #: neighbour-list rebuilds.
     sort_interval: int = 1000
+    #: Book contact elastic energy and dissipation by mechanism; without it the energy terms
+    #: read NaN and the contact kernel skips that arithmetic.
+    track_energy: bool = True
 
 
 @dataclass
@@ -165,7 +168,7 @@ class Simulation:
         nchunks = max(1, self.system.threads)
         self._fbuf = np.zeros((nchunks, p.n, 3))
         self._tbuf = np.zeros((nchunks, p.n, 3))
-        self._diag = np.zeros((nchunks, NDIAG))
+        self._diag = np.zeros((nchunks, NDIAG)) if self.system.track_energy else None
         self._v_pred = np.empty_like(p.v)
         self._w_pred = np.empty_like(p.omega)
 
@@ -186,23 +189,28 @@ class Simulation:
         self._rebuild()
 
     # -- the step ------------------------------------------------------------------------
-    def compute_forces(self, v, omega):
-        """Total force and torque at the current positions, given velocities (into state)."""
+    def compute_forces(self, v, omega, kick: float = 0.0):
+        """Total force and torque at the current positions, given velocities, into the state;
+        then, if ``kick`` [s] is not 0, the closing kick v += kick F/m (and omega) in the
+        same pass."""
         s, st = self.state, self.system
         p = s.particles
         w = st.walls
         pl = s.pairs
+        # Body forces go into the first chunk buffer (zero between evaluations), contacts add
+        # to it, and one pass sums the buffers into the state and kicks.
+        for prov in st.providers:
+            prov.add(p, v, omega, s.time, self._fbuf[0, :, : p.dim], self._tbuf[0])
         contact_forces(p.x, v, omega, p.radius, p.mass, p.type, pl.pairs, self._chunks,
                        pl.wall_pairs, self._wall_chunks, w.points_at(s.time), w.normal,
                        w.velocity, w.type, st.tables.model, st.tables.flat_params,
                        st.tables.gap_range, self._box_len, st.dt, pl.hist, pl.wall_hist,
                        self._fbuf, self._tbuf, self._diag)
-        reduce_chunks(self._fbuf, self._tbuf, p.force, p.torque)
-        d = self._diag.sum(axis=0)
+        add_chunks_and_kick(self._fbuf, self._tbuf, p.force, p.torque, p.v, p.omega, p.mass,
+                            p.inertia, kick)
+        d = self._diag.sum(axis=0) if self._diag is not None else np.full(NDIAG, np.nan)
         for k, name in enumerate(DIAG_NAMES):
             self.diagnostics[name] = float(d[k])
-        for prov in st.providers:
-            prov.add(p, v, omega, s.time, p.force, p.torque)
 
     def step(self):
         s, dt = self.state, self.system.dt
@@ -218,8 +226,7 @@ class Simulation:
         w = self.system.walls
         if s.pairs.needs_rebuild(disp2, w.points_at(s.time), w.normal):
             self._rebuild()
-        self.compute_forces(self._v_pred, self._w_pred)
-        kick(p.v, p.omega, p.force, p.torque, p.mass, p.inertia, half, p.v, p.omega)
+        self.compute_forces(self._v_pred, self._w_pred, kick=half)
         for key in ENERGY_KEYS:
             s.energy[key] += self.diagnostics[key]
         for obs in self.observers:
