@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from lubdem.config import Config
-from lubdem.materials import ContactSpec, Material, build_tables
+from lubdem.materials import ContactSpec, Fluid, Material, build_tables
 from lubdem.placement import lattice_positions, random_positions
 from lubdem.simulation import Gravity, RunState, Simulation, System, automatic_time_step
 from lubdem.state import ParticleState
@@ -61,10 +61,11 @@ def build_particles(cfg: Config, index: dict[str, int], rng: np.random.Generator
 
 def build(cfg: Config) -> tuple[System, RunState]:
     dim = cfg.run.dim
-    materials = [Material(m.name, m.density or 0.0) for m in cfg.materials]
+    materials = [Material(m.name, m.density or 0.0, m.lubrication_shell) for m in cfg.materials]
     index = {m.name: i for i, m in enumerate(materials)}
     overrides = {tuple(o.materials): contact_spec(o.contact) for o in cfg.contact_override}
-    tables = build_tables(materials, contact_spec(cfg.contact), overrides)
+    fluid = Fluid(cfg.fluid.viscosity, cfg.fluid.density) if cfg.fluid else None
+    tables = build_tables(materials, contact_spec(cfg.contact), overrides, fluid)
 
     if cfg.domain is not None:
         d = cfg.domain
@@ -85,6 +86,11 @@ def build(cfg: Config) -> tuple[System, RunState]:
 
     rng = np.random.default_rng(cfg.run.seed)
     particles = build_particles(cfg, index, rng)
+    for m in materials:
+        of_type = particles.radius[particles.type == index[m.name]]
+        if of_type.size and m.lubrication_shell >= of_type.min():
+            raise ValueError(f"materials: '{m.name}' lubrication_shell = {m.lubrication_shell:g} m "
+                             f"must be smaller than its smallest radius ({of_type.min():g} m)")
     skin = cfg.run.skin if cfg.run.skin is not None else 0.3 * float(particles.radius.max())
     reach = 2 * particles.radius.max() + tables.max_gap_range + skin
     for a, L in enumerate(domain.lengths()):

@@ -64,6 +64,14 @@ class DomainConfig(_Strict):
 class MaterialConfig(_Strict):
     name: str
     density: PosFloat | None = None  # [kg/m^3]; needed by particle materials only
+    lubrication_shell: Annotated[float, Field(ge=0)] = 0.0  # shell thickness s [m]
+
+
+class FluidConfig(_Strict):
+    """The fluid the particles are immersed in: the one source of mu and rho_f."""
+
+    viscosity: PosFloat  # dynamic viscosity mu [Pa s]
+    density: PosFloat  # [kg/m^3]
 
 
 # -- contact models ----------------------------------------------------------------------------
@@ -85,7 +93,39 @@ class KelvinVoigtConfig(_Strict):
         return self
 
 
-ContactConfig = Annotated[Union[KelvinVoigtConfig], Field(discriminator="model")]
+class _LubricationBase(_Strict):
+    restitution: Annotated[float, Field(gt=0, le=1)]  # dry restitution of the solid contact
+    stiffness: PosFloat | None = None  # k_n [N/m]
+    collision_time: PosFloat | None = None  # t_c [s]
+    wet_friction: Annotated[float, Field(ge=0)]  # Coulomb coefficient in fluid [-]
+    tangential_stiffness_ratio: PosFloat = 2.0 / 7.0  # k_t / k_n [-]
+    tangential_damping_ratio: Annotated[float, Field(ge=0, le=1)] = 0.0  # [-]
+
+    @model_validator(mode="after")
+    def _one_stiffness(self):
+        if (self.stiffness is None) == (self.collision_time is None):
+            raise ValueError("give exactly one of stiffness [N/m] or collision_time [s]")
+        return self
+
+
+class LubricationPaperConfig(_LubricationBase):
+    """Squeeze-film force with an explicit cut-off h_c (see lubdem.contact.lubrication)."""
+
+    model: Literal["lubrication_paper"]
+    cutoff_ratio: Annotated[float, Field(ge=0, lt=1)] = 1e-3  # h_c / R* [-]
+
+
+class LubricationRoughConfig(_LubricationBase):
+    """Squeeze-film force frozen below the roughness length (lubdem.contact.lubrication)."""
+
+    model: Literal["lubrication_rough"]
+    roughness_ratio: Annotated[float, Field(gt=0, lt=1)] = 1e-3  # h_min / R* [-]
+
+
+LUBRICATION_MODELS = ("lubrication_paper", "lubrication_rough")
+
+ContactConfig = Annotated[Union[KelvinVoigtConfig, LubricationPaperConfig,
+                                LubricationRoughConfig], Field(discriminator="model")]
 
 
 class ContactOverride(_Strict):
@@ -153,6 +193,7 @@ class Config(_Strict):
     run: RunConfig
     domain: DomainConfig | None = None
     materials: Annotated[list[MaterialConfig], Field(min_length=1)]
+    fluid: FluidConfig | None = None
     contact: ContactConfig
     contact_override: list[ContactOverride] = []
     walls: list[WallConfig] = []
@@ -181,6 +222,17 @@ class Config(_Strict):
                 need(name, f"contact_override[{k}].materials")
         if self.domain and self.domain.wall_material:
             need(self.domain.wall_material, "domain.wall_material")
+        lubricated = [c.model for c in [self.contact, *(o.contact for o in self.contact_override)]
+                      if c.model in LUBRICATION_MODELS]
+        if lubricated and self.fluid is None:
+            raise ValueError(f"contact model '{lubricated[0]}' needs a [fluid] section "
+                             "(viscosity [Pa s], density [kg/m^3])")
+        if lubricated:
+            for k, g in enumerate(self.particles):
+                mat = next(m for m in self.materials if m.name == g.material)
+                if mat.lubrication_shell <= 0.0:
+                    raise ValueError(f"materials: '{mat.name}' needs lubrication_shell > 0 [m] "
+                                     f"for contact model '{lubricated[0]}'")
         for where, vec in _vectors(self):
             if len(vec) != dim:
                 raise ValueError(f"{where} has {len(vec)} components; run.dim = {dim} needs {dim}")
@@ -258,7 +310,7 @@ def _one_line(exc: ValidationError, data: dict) -> str:
     return f"{key} = {err.get('input')!r}: {msg}{more}"
 
 
-_TAGS = {"kelvin_voigt", "plane", "box"}
+_TAGS = {"kelvin_voigt", "lubrication_paper", "lubrication_rough", "plane", "box"}
 
 
 def _is_tag(p) -> bool:

@@ -20,6 +20,15 @@ from lubdem.contact.dispatch import PARAM_SLOTS
 class Material:
     name: str
     density: float  # [kg/m^3]; unused for walls
+    lubrication_shell: float = 0.0  # thickness s of the surface's lubrication shell [m]
+
+
+@dataclass(frozen=True)
+class Fluid:
+    """The fluid the particles are immersed in: the one source of its properties."""
+
+    viscosity: float  # dynamic viscosity mu [Pa s]
+    density: float  # [kg/m^3]
 
 
 @dataclass
@@ -50,8 +59,10 @@ class ContactTables:
 
 
 def build_tables(materials: list[Material], default: ContactSpec,
-                 overrides: dict[tuple[str, str], ContactSpec] | None = None) -> ContactTables:
-    """Tables for all material pairs: ``default`` unless a pair has an override."""
+                 overrides: dict[tuple[str, str], ContactSpec] | None = None,
+                 fluid: Fluid | None = None) -> ContactTables:
+    """Tables for all material pairs: ``default`` unless a pair has an override. Each row
+    may use the fluid's properties and the pair's shell gap s_i + s_j."""
     index = {m.name: i for i, m in enumerate(materials)}
     nt = len(materials)
     specs = [[default] * nt for _ in range(nt)]
@@ -65,7 +76,11 @@ def build_tables(materials: list[Material], default: ContactSpec,
     for i in range(nt):
         for j in range(nt):
             model = registry.get(specs[i][j].model)
-            rows[i][j] = (model, model.build_row(**specs[i][j].params))
+            context = registry.PairContext(
+                viscosity=fluid.viscosity if fluid else None,
+                fluid_density=fluid.density if fluid else None,
+                shell_gap=materials[i].lubrication_shell + materials[j].lubrication_shell)
+            rows[i][j] = (model, model.build_row(context=context, **specs[i][j].params))
     nparam = PARAM_SLOTS
     for row in rows:
         for model, r in row:

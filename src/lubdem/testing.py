@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lubdem.materials import ContactSpec, Material, build_tables
+from lubdem.materials import ContactSpec, Fluid, Material, build_tables
 from lubdem.simulation import Gravity, RunState, Simulation, System
 from lubdem.state import ParticleState
 from lubdem.walls import Domain, Walls
@@ -20,15 +20,17 @@ def kv_spec(restitution=0.5, friction=0.5, collision_time=1e-4, **extra) -> Cont
 
 def make_sim(x, v=None, *, radius=1e-3, density=2650.0, spec: ContactSpec | None = None,
              dt=1e-6, gravity=None, walls: Walls | None = None, omega=None,
-             domain: Domain | None = None, skin=None, threads=1) -> Simulation:
-    """A simulation of spheres at ``x`` (n, dim) with one contact model for every pair."""
+             domain: Domain | None = None, skin=None, threads=1, fluid: Fluid | None = None,
+             shell: float = 0.0) -> Simulation:
+    """A simulation of spheres at ``x`` (n, dim) with one contact model for every pair;
+    ``shell`` [m] is the particles' lubrication shell (walls have none)."""
     x = np.asarray(x, float)
     dim = x.shape[1]
     p = ParticleState.create(x, radius, density, v=v, omega=omega)
     walls = walls if walls is not None else Walls()
-    types = [Material("grain", density)] + ([Material("wall", 0.0)] if walls.count else [])
+    types = [Material("grain", density, shell)] + ([Material("wall", 0.0)] if walls.count else [])
     walls.type[:] = len(types) - 1
-    tables = build_tables(types, spec or kv_spec())
+    tables = build_tables(types, spec or kv_spec(), fluid=fluid)
     skin = skin if skin is not None else 0.3 * float(np.max(p.radius))
     providers = [Gravity(np.asarray(gravity, float))] if gravity is not None else []
     system = System(dim, domain or Domain(dim), walls, tables, dt, skin, threads, providers)

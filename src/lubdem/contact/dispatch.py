@@ -24,8 +24,11 @@ from __future__ import annotations
 from numba import njit
 
 from lubdem.contact.kelvin_voigt import kelvin_voigt_pair
+from lubdem.contact.lubrication import lubrication_paper_pair, lubrication_rough_pair
 
 KELVIN_VOIGT = 0
+LUBRICATION_PAPER = 1
+LUBRICATION_ROUGH = 2
 
 #: History slots per pair: 0-2 the tangential spring (x, y, z) [m]; 3 the normal law's own
 #: state (Kelvin-Voigt: the dashpot's sub-step bookkeeping, see kelvin_voigt.py).
@@ -40,6 +43,10 @@ PARAM_SLOTS = 12
 def pair_law(model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
     if model == KELVIN_VOIGT:
         return kelvin_voigt_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
+    if model == LUBRICATION_PAPER:
+        return lubrication_paper_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
+    if model == LUBRICATION_ROUGH:
+        return lubrication_rough_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0)
 
 

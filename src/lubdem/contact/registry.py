@@ -13,7 +13,7 @@ from typing import Callable
 
 import numpy as np
 
-from lubdem.contact import dispatch, kelvin_voigt
+from lubdem.contact import dispatch, kelvin_voigt, lubrication
 
 
 @dataclass(frozen=True)
@@ -21,7 +21,7 @@ class ContactModel:
     name: str
     model_id: int
     nparam: int
-    build_row: Callable[..., np.ndarray]  # keyword config values -> parameter row
+    build_row: Callable[..., np.ndarray]  # (context=PairContext, **config values) -> row
     collision_time: Callable[[np.ndarray, float], float]  # (row, m_eff [kg]) -> t_c [s]
     interaction_range: Callable[[np.ndarray], float]  # row -> gap below which it acts [m]
     doc: str = ""
@@ -47,14 +47,51 @@ def names() -> list[str]:
     return sorted(_MODELS)
 
 
+@dataclass(frozen=True)
+class PairContext:
+    """What a parameter row may depend on besides the model's own config values."""
+
+    viscosity: float | None = None  # fluid dynamic viscosity [Pa s] (None: no fluid)
+    fluid_density: float | None = None  # [kg/m^3]
+    shell_gap: float = 0.0  # sum of the two surfaces' lubrication shells [m]
+
+
+def _without_context(build):
+    return lambda *, context=None, **params: build(**params)
+
+
 register(
     ContactModel(
         name="kelvin_voigt",
         model_id=dispatch.KELVIN_VOIGT,
         nparam=kelvin_voigt.NPARAM,
-        build_row=kelvin_voigt.build_row,
+        build_row=_without_context(kelvin_voigt.build_row),
         collision_time=kelvin_voigt.collision_time,
         interaction_range=lambda row: 0.0,
         doc=kelvin_voigt.__doc__ or "",
+    )
+)
+
+register(
+    ContactModel(
+        name="lubrication_paper",
+        model_id=dispatch.LUBRICATION_PAPER,
+        nparam=lubrication.NPARAM,
+        build_row=lubrication.build_paper_row,
+        collision_time=kelvin_voigt.collision_time,
+        interaction_range=lubrication.interaction_range,
+        doc=lubrication.__doc__ or "",
+    )
+)
+
+register(
+    ContactModel(
+        name="lubrication_rough",
+        model_id=dispatch.LUBRICATION_ROUGH,
+        nparam=lubrication.NPARAM,
+        build_row=lubrication.build_rough_row,
+        collision_time=kelvin_voigt.collision_time,
+        interaction_range=lubrication.interaction_range,
+        doc=lubrication.__doc__ or "",
     )
 )
