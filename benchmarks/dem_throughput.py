@@ -9,10 +9,12 @@ What it measures
 The problem
     Spheres d = 2 mm, density 2650 kg/m^3; contact model from ``CONTACT_MODELS`` (the only
     place a model's contact section is written; ``--model`` picks one): Kelvin-Voigt with
-    restitution 0.5, friction 0.5, k_n = 1e4 N/m (k_t = 2/7 k_n); dt automatic, shortest
+    restitution 0.5, friction 0.5, k_n = 1e4 N/m (k_t = 2/7 k_n), or ``lubrication_rough``
+    with the same solid contact in water (mu = 1e-3 Pa s) and a 0.1 mm lubrication shell per
+    grain, so every listed pair also carries a squeeze film; dt automatic, shortest
     collision time / 50 (about 1.5 us); gravity -9.81 m/s^2 along z; plane walls on the six
-    faces of the box (``domain.walls = true``), walls of the same material. The run is set up
-    through ``lubdem.config.parse_config`` + ``lubdem.builder.build`` (walls, tables, dt, skin
+    faces of the box (``domain.walls = true``; the walls carry no lubrication shell). The run
+    is set up through ``lubdem.config.parse_config`` + ``lubdem.builder.build`` (walls, tables, dt, skin
     0.3 r, gravity); only the particles are made here, as a lattice. The contact energy
     bookkeeping (``run.energy_budget``, elastic energy and losses by mechanism, a diagnostic
     that other DEM codes do not compute by default) is off unless ``--energy-budget``.
@@ -100,7 +102,13 @@ RELAX_DAMPING = 0.05  # velocity reduction per relaxation step (a drag of rate 0
 CONTACT_MODELS: dict[str, dict] = {
     "kelvin_voigt": {"model": "kelvin_voigt", "restitution": 0.5, "friction": 0.5,
                      "stiffness": 1e4},
+    # The same solid contact in water, with a squeeze film inside a 0.1 mm shell per grain.
+    "lubrication_rough": {"model": "lubrication_rough", "restitution": 0.5,
+                          "wet_friction": 0.5, "stiffness": 1e4},
 }
+#: Fluid and lubrication shell [m] of the grains, for the lubricated models.
+FLUID = {"viscosity": 1e-3, "density": 1000.0}
+SHELL = 1e-4
 
 
 # -- set-up ----------------------------------------------------------------------------------
@@ -205,6 +213,7 @@ def make_simulation(n: int, threads: int, model: str, kind: str, energy_budget: 
     from lubdem.state import ParticleState
 
     contact = CONTACT_MODELS[model]
+    lubricated = model.startswith("lubrication")
     radius = 0.5 * DIAMETER
     mass = 4.0 / 3.0 * math.pi * radius**3 * DENSITY
     k_n = contact.get("stiffness")
@@ -215,8 +224,11 @@ def make_simulation(n: int, threads: int, model: str, kind: str, energy_budget: 
     cfg = parse_config({
         "run": {"dim": 3, "duration": 1.0, "threads": threads, "gravity": [0.0, 0.0, -GRAVITY],
                 "vtk": False, "energy_budget": energy_budget},
-        "domain": {"lo": lo.tolist(), "hi": hi.tolist(), "walls": True, "wall_material": "grain"},
-        "materials": [{"name": "grain", "density": DENSITY}],
+        "domain": {"lo": lo.tolist(), "hi": hi.tolist(), "walls": True, "wall_material": "wall"},
+        "materials": [{"name": "grain", "density": DENSITY,
+                       **({"lubrication_shell": SHELL} if lubricated else {})},
+                      {"name": "wall"}],
+        **({"fluid": FLUID} if lubricated else {}),
         "contact": contact,
         # One placeholder grain: the builder derives dt, skin, walls and gravity from it;
         # the bed itself (monodisperse, same material) replaces it below.

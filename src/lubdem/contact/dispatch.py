@@ -2,8 +2,10 @@
 
 One dispatching function (rather than a loop built per model by a factory) keeps every compiled
 loop cacheable across processes: Numba cannot cache a function that closes over another jitted
-function. To add a model, give it the next id here and a branch below, and register it in
-``registry.py``.
+function. To add a model, give it the next id here and compose it below, and register it in
+``registry.py``. Composition (a film force plus the shared solid contact) rather than one
+full law per model keeps the inlined loop small: three complete laws side by side made the
+Kelvin-Voigt loop about 10 % slower.
 
 Every pair law is a pure function of scalars and tuples,
     law(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
@@ -24,7 +26,7 @@ from __future__ import annotations
 from numba import njit
 
 from lubdem.contact.kelvin_voigt import kelvin_voigt_pair
-from lubdem.contact.lubrication import lubrication_paper_pair, lubrication_rough_pair
+from lubdem.contact.lubrication import paper_film_force, rough_film_force
 
 KELVIN_VOIGT = 0
 LUBRICATION_PAPER = 1
@@ -41,13 +43,17 @@ PARAM_SLOTS = 12
 
 @njit(cache=True, inline="always", error_model="numpy")
 def pair_law(model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
-    if model == KELVIN_VOIGT:
-        return kelvin_voigt_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
+    """Models combine small laws: a film force (lubricated models only) plus the solid
+    Kelvin-Voigt contact, whose code is shared so the loop inlines it once."""
+    f_film = 0.0
+    loss_film = 0.0
     if model == LUBRICATION_PAPER:
-        return lubrication_paper_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
-    if model == LUBRICATION_ROUGH:
-        return lubrication_rough_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
-    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0)
+        f_film, loss_film = paper_film_force(h, vn, r_eff, m_eff, dt, p)
+    elif model == LUBRICATION_ROUGH:
+        f_film, loss_film = rough_film_force(h, vn, r_eff, m_eff, dt, p)
+    fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_new = kelvin_voigt_pair(
+        h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
+    return fn + f_film, ftx, fty, ftz, e_el, l_d, l_l + loss_film, l_f, s_new
 
 
 @njit(cache=True, inline="always", error_model="numpy")

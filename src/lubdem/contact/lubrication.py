@@ -26,7 +26,8 @@ motion, so |J| is capped at m* |v_n|; this is what stops the unregularised appro
 h_0 exp(-St) instead of letting one step cross the last gap.
 
 Parameter row: the Kelvin-Voigt columns (``kelvin_voigt.K_N`` ... ``FRICTION``, the latter
-holding the wet friction) and the columns below.
+holding the wet friction) and the columns below. The film forces here combine with the solid
+contact of ``kelvin_voigt.kelvin_voigt_pair`` in ``dispatch.pair_law``.
 """
 
 from __future__ import annotations
@@ -37,7 +38,6 @@ import numpy as np
 from numba import njit
 
 from lubdem.contact import kelvin_voigt as kv
-from lubdem.contact.tangential import coulomb_spring
 
 VISCOSITY = kv.NPARAM  # fluid dynamic viscosity mu [Pa s]
 SHELL_GAP = kv.NPARAM + 1  # h_0 = s_i + s_j: gap below which the film acts [m]
@@ -110,40 +110,28 @@ def rough_film_integral(h_start, h_end, h0, hm):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def lubricated_contact(film, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
-    """Shared body of the lubricated laws, given the film integral over the kick interval."""
-    c0 = 6.0 * math.pi * p[VISCOSITY] * r_eff * r_eff
-    impulse = c0 * film
+def film_impulse_force(film, vn, r_eff, m_eff, dt, p):
+    """(F_lub [N], loss over the step [J]) from the film integral over the kick interval."""
+    impulse = 6.0 * math.pi * p[VISCOSITY] * r_eff * r_eff * film
     cap = m_eff * abs(vn)
     if impulse > cap:
         impulse = cap
     elif impulse < -cap:
         impulse = -cap
-    f_lub = impulse / dt
-    loss_lub = impulse * vn
-    if h >= 0.0:
-        return f_lub, 0.0, 0.0, 0.0, 0.0, 0.0, loss_lub, 0.0, (0.0, 0.0, 0.0, 0.0)
-    kn = p[kv.K_N] + p[kv.K_N_PER_MASS] * m_eff
-    fn, e_n, l_n, state = kv.spring_dashpot(-h, vn, kn, p[kv.ZETA], m_eff, dt, s[3])
-    kt = p[kv.KT_RATIO] * kn
-    ct = 2.0 * p[kv.ZETA_T] * math.sqrt(m_eff * kt) if p[kv.ZETA_T] != 0.0 else 0.0
-    ftx, fty, ftz, e_t, l_t, l_f, sx, sy, sz = coulomb_spring(
-        nx, ny, nz, vtx, vty, vtz, fn, kt, ct, p[kv.FRICTION], dt, s[0], s[1], s[2])
-    return (fn + f_lub, ftx, fty, ftz, e_n + e_t, l_n + l_t, loss_lub, l_f,
-            (sx, sy, sz, state))
+    return impulse / dt, impulse * vn
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def lubrication_paper_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
-    """Film force with an explicit cut-off h_c, Kelvin-Voigt with wet friction on contact."""
+def paper_film_force(h, vn, r_eff, m_eff, dt, p):
+    """Film force with an explicit cut-off h_c = cutoff_ratio R*: (F_lub [N], loss [J])."""
     half = 0.5 * vn * dt
     film = paper_film_integral(h + half, h - half, p[SHELL_GAP], p[FLOOR_RATIO] * r_eff)
-    return lubricated_contact(film, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
+    return film_impulse_force(film, vn, r_eff, m_eff, dt, p)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def lubrication_rough_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
-    """Film force frozen below the roughness length, Kelvin-Voigt with wet friction."""
+def rough_film_force(h, vn, r_eff, m_eff, dt, p):
+    """Film force frozen below h_min = roughness_ratio R*: (F_lub [N], loss [J])."""
     half = 0.5 * vn * dt
     film = rough_film_integral(h + half, h - half, p[SHELL_GAP], p[FLOOR_RATIO] * r_eff)
-    return lubricated_contact(film, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
+    return film_impulse_force(film, vn, r_eff, m_eff, dt, p)
