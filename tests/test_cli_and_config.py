@@ -110,3 +110,44 @@ print(sum(contact_forces.stats.cache_hits.values()), sum(contact_forces.stats.ca
                              env=env, timeout=600, check=True)
     hits, misses = map(int, res.stdout.split())
     assert hits >= 1 and misses == 0
+
+
+LUBRICATED = {
+    "run": {"duration": 1e-3, "gravity": [0.0, 0.0, 0.0]},
+    "materials": [{"name": "glass", "density": 2500.0, "lubrication_shell": 4e-5},
+                  {"name": "wall"}],
+    "fluid": {"viscosity": 0.01, "density": 1000.0},
+    "contact": {"model": "lubrication_rough", "restitution": 0.97, "collision_time": 1e-5,
+                "wet_friction": 0.1},
+    "walls": [{"kind": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "material": "wall"}],
+    "particles": [{"material": "glass", "layout": "list", "radius": 4e-4,
+                   "positions": [[0.0, 0.0, 4.3e-4]], "velocities": [[0.0, 0.0, -0.1]]}],
+}
+
+
+def test_lubricated_config_builds_with_shell_range_and_fluid_viscosity():
+    from lubdem.contact import lubrication
+
+    system, state = build(parse_config(LUBRICATED))
+    row = system.tables.params[0, 1]
+    assert row[lubrication.VISCOSITY] == 0.01
+    assert row[lubrication.SHELL_GAP] == 4e-5  # particle shell + wall's (none)
+    assert system.tables.gap_range[0, 0] == 8e-5  # s_i + s_j
+    sim = Simulation(system, state)
+    sim.run_steps(200)  # inside the shell from the start: the film slows the sphere
+    assert 0.0 < -state.particles.v[0, 2] < 0.1
+
+
+@pytest.mark.parametrize("edit,expect", [
+    (lambda d: d.pop("fluid"), "needs a [fluid] section"),
+    (lambda d: d["materials"][0].pop("lubrication_shell"), "needs lubrication_shell > 0"),
+    (lambda d: d["materials"][0].update(lubrication_shell=5e-4), "must be smaller than"),
+    (lambda d: d["contact"].update(friction=0.3), "unknown key 'contact.friction'"),
+])
+def test_lubricated_config_errors(edit, expect):
+    import copy
+
+    data = copy.deepcopy(LUBRICATED)
+    edit(data)
+    with pytest.raises((ConfigError, ValueError), match=expect.replace("[", r"\[")):
+        build(parse_config(data))

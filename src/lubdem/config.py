@@ -75,37 +75,31 @@ class FluidConfig(_Strict):
 
 
 # -- contact models ----------------------------------------------------------------------------
-class KelvinVoigtConfig(_Strict):
-    """Linear spring-dashpot with Coulomb friction (see lubdem.contact.kelvin_voigt)."""
+class _SolidContact(_Strict):
+    """The Kelvin-Voigt solid contact shared by the dry and the lubricated models."""
 
-    model: Literal["kelvin_voigt"]
     restitution: Annotated[float, Field(gt=0, le=1)]  # dry restitution e_d [-]
     stiffness: PosFloat | None = None  # k_n [N/m]
     collision_time: PosFloat | None = None  # t_c [s] (k_n then derived per pair)
+    tangential_stiffness_ratio: PosFloat = 2.0 / 7.0  # k_t / k_n [-]
+    tangential_damping_ratio: Annotated[float, Field(ge=0, le=1)] = 0.0  # [-]
+
+    @model_validator(mode="after")
+    def _one_stiffness(self):
+        if (self.stiffness is None) == (self.collision_time is None):
+            raise ValueError("give exactly one of stiffness [N/m] or collision_time [s]")
+        return self
+
+
+class KelvinVoigtConfig(_SolidContact):
+    """Linear spring-dashpot with Coulomb friction (see lubdem.contact.kelvin_voigt)."""
+
+    model: Literal["kelvin_voigt"]
     friction: Annotated[float, Field(ge=0)] = 0.5  # Coulomb coefficient [-]
-    tangential_stiffness_ratio: PosFloat = 2.0 / 7.0  # k_t / k_n [-]
-    tangential_damping_ratio: Annotated[float, Field(ge=0, le=1)] = 0.0  # [-]
-
-    @model_validator(mode="after")
-    def _one_stiffness(self):
-        if (self.stiffness is None) == (self.collision_time is None):
-            raise ValueError("give exactly one of stiffness [N/m] or collision_time [s]")
-        return self
 
 
-class _LubricationBase(_Strict):
-    restitution: Annotated[float, Field(gt=0, le=1)]  # dry restitution of the solid contact
-    stiffness: PosFloat | None = None  # k_n [N/m]
-    collision_time: PosFloat | None = None  # t_c [s]
+class _LubricationBase(_SolidContact):
     wet_friction: Annotated[float, Field(ge=0)]  # Coulomb coefficient in fluid [-]
-    tangential_stiffness_ratio: PosFloat = 2.0 / 7.0  # k_t / k_n [-]
-    tangential_damping_ratio: Annotated[float, Field(ge=0, le=1)] = 0.0  # [-]
-
-    @model_validator(mode="after")
-    def _one_stiffness(self):
-        if (self.stiffness is None) == (self.collision_time is None):
-            raise ValueError("give exactly one of stiffness [N/m] or collision_time [s]")
-        return self
 
 
 class LubricationPaperConfig(_LubricationBase):

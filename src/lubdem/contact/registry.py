@@ -72,26 +72,10 @@ register(
     )
 )
 
-register(
-    ContactModel(
-        name="lubrication_paper",
-        model_id=dispatch.LUBRICATION_PAPER,
-        nparam=lubrication.NPARAM,
-        build_row=lubrication.build_paper_row,
-        collision_time=kelvin_voigt.collision_time,
-        interaction_range=lubrication.interaction_range,
-        doc=lubrication.__doc__ or "",
-    )
-)
-
-register(
-    ContactModel(
-        name="lubrication_rough",
-        model_id=dispatch.LUBRICATION_ROUGH,
-        nparam=lubrication.NPARAM,
-        build_row=lubrication.build_rough_row,
-        collision_time=kelvin_voigt.collision_time,
-        interaction_range=lubrication.interaction_range,
-        doc=lubrication.__doc__ or "",
-    )
-)
+for _name, _id, _build in (
+        ("lubrication_paper", dispatch.LUBRICATION_PAPER, lubrication.build_paper_row),
+        ("lubrication_rough", dispatch.LUBRICATION_ROUGH, lubrication.build_rough_row)):
+    register(ContactModel(name=_name, model_id=_id, nparam=lubrication.NPARAM,
+                          build_row=_build, collision_time=kelvin_voigt.collision_time,
+                          interaction_range=lubrication.interaction_range,
+                          doc=lubrication.__doc__ or ""))
