@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from lubdem.config import Config
+from lubdem.coupling import StillFluid
 from lubdem.materials import ContactSpec, Fluid, Material, build_tables
 from lubdem.placement import lattice_positions, random_positions
 from lubdem.simulation import Gravity, RunState, Simulation, System, automatic_time_step
@@ -100,8 +101,13 @@ def build(cfg: Config) -> tuple[System, RunState]:
     dt = cfg.run.dt or automatic_time_step(particles, walls, tables, cfg.run.steps_per_collision)
     g = cfg.run.gravity if cfg.run.gravity is not None else ([0.0, -9.81] if dim == 2
                                                              else [0.0, 0.0, -9.81])
+    g = np.array(g, float)
+    providers = [Gravity(g)]
+    if cfg.fluid is not None and (cfg.fluid.buoyancy or cfg.fluid.drag):
+        providers.append(StillFluid(cfg.fluid.density, cfg.fluid.viscosity, g,
+                                    buoyancy=cfg.fluid.buoyancy, drag=cfg.fluid.drag))
     system = System(dim=dim, domain=domain, walls=walls, tables=tables, dt=dt, skin=skin,
-                    threads=cfg.run.threads, providers=[Gravity(np.array(g, float))],
+                    threads=cfg.run.threads, providers=providers,
                     sort_interval=cfg.run.sort_interval, track_energy=cfg.run.energy_budget)
     state = RunState.initial(particles, skin, cfg.run.seed)
     state.rng_state = rng.bit_generator.state

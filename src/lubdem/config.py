@@ -72,6 +72,8 @@ class FluidConfig(_Strict):
 
     viscosity: PosFloat  # dynamic viscosity mu [Pa s]
     density: PosFloat  # [kg/m^3]
+    buoyancy: bool = True  # buoyant force -rho_f V g on every particle
+    drag: bool = True  # Schiller-Naumann drag of the fluid at rest
 
 
 # -- contact models ----------------------------------------------------------------------------

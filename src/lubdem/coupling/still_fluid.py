@@ -1,0 +1,80 @@
+"""Forces of a fluid at rest on spheres, without a grid (physics.md sec. 5).
+
+Buoyancy  F_b = -rho_f V g                                     (V = 4/3 pi r^3)
+Drag      F_d = -(1/2) rho_f C_d (pi d^2 / 4) |v| v,  Re = rho_f |v| d / mu,
+          C_d = 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above (Schiller & Naumann 1933)
+with rho_f [kg/m^3] and mu [Pa s] from the run's fluid section and v the particle velocity at
+which the step evaluates its forces. Rotation feels no fluid torque here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from scipy.optimize import brentq
+
+#: Particle Reynolds number above which C_d is constant (Newton regime).
+RE_NEWTON = 1000.0
+CD_NEWTON = 0.44
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def schiller_naumann_cd(re):
+    """Drag coefficient of a sphere [-] at particle Reynolds number re > 0."""
+    if re >= RE_NEWTON:
+        return CD_NEWTON
+    return 24.0 / re * (1.0 + 0.15 * re**0.687)
+
+
+@njit(cache=True, error_model="numpy")
+def add_still_fluid_forces(force, v, radius, g, rho_f, mu, buoyancy, drag):
+    """force (n, dim) += buoyancy and/or Schiller-Naumann drag for velocities v (n, dim)."""
+    n, dim = v.shape
+    for i in range(n):
+        r = radius[i]
+        if buoyancy:
+            vol = 4.0 / 3.0 * math.pi * r**3
+            for a in range(dim):
+                force[i, a] -= rho_f * vol * g[a]
+        if drag:
+            speed2 = 0.0
+            for a in range(dim):
+                speed2 += v[i, a] * v[i, a]
+            if speed2 > 0.0:
+                speed = math.sqrt(speed2)
+                d = 2.0 * r
+                re = rho_f * speed * d / mu
+                coef = 0.5 * rho_f * schiller_naumann_cd(re) * math.pi * d * d / 4.0 * speed
+                for a in range(dim):
+                    force[i, a] -= coef * v[i, a]
+
+
+@dataclass(frozen=True)
+class StillFluid:
+    """Force provider: buoyancy and drag of a fluid at rest (``simulation.ForceProvider``)."""
+
+    density: float  # rho_f [kg/m^3]
+    viscosity: float  # mu [Pa s]
+    gravity: np.ndarray  # (dim,) [m/s^2], the same g that acts on the particles
+    buoyancy: bool = True
+    drag: bool = True
+
+    def add(self, state, v, omega, t, force, torque):
+        add_still_fluid_forces(force, v, state.radius, self.gravity, self.density,
+                               self.viscosity, self.buoyancy, self.drag)
+
+
+def terminal_velocity(diameter: float, rho_p: float, rho_f: float, mu: float,
+                      g: float = 9.81) -> float:
+    """Settling speed [m/s] where Schiller-Naumann drag balances the buoyant weight."""
+    vol = math.pi * diameter**3 / 6.0
+    weight = (rho_p - rho_f) * vol * g
+
+    def residual(u):
+        re = rho_f * u * diameter / mu
+        return 0.5 * rho_f * schiller_naumann_cd(re) * math.pi * diameter**2 / 4.0 * u * u - weight
+
+    return brentq(residual, 1e-12, 100.0, xtol=1e-14, rtol=1e-13)
