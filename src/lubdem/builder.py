@@ -60,6 +60,27 @@ def build_particles(cfg: Config, index: dict[str, int], rng: np.random.Generator
     return p
 
 
+def drop_test_setup(cfg: Config, materials: list[Material], index: dict[str, int],
+                    walls: Walls) -> ParticleState:
+    """The drop test's wall (the plane through the origin, normal up the last axis) and
+    sphere: at rest drop_height above its shell's outer edge, or launched downwards from just
+    outside the shell."""
+    sc, dim = cfg.scenario, cfg.run.dim
+    up = np.zeros(dim)
+    up[-1] = 1.0
+    walls.add_plane(np.zeros(dim), up, type=index[sc.wall_material], name="floor")
+    mat, wall = materials[index[sc.material]], materials[index[sc.wall_material]]
+    h0 = mat.lubrication_shell + wall.lubrication_shell
+    x = np.zeros((1, dim))
+    v = np.zeros((1, dim))
+    if sc.drop_height is not None:
+        x[0, -1] = sc.radius + h0 + sc.drop_height
+    else:
+        x[0, -1] = sc.radius + h0 * (1.0 + 1e-3) + 1e-12
+        v[0, -1] = -sc.launch_speed
+    return ParticleState.create(x, sc.radius, mat.density, v=v, type=index[sc.material])
+
+
 def build(cfg: Config) -> tuple[System, RunState]:
     dim = cfg.run.dim
     materials = [Material(m.name, m.density or 0.0, m.lubrication_shell) for m in cfg.materials]
@@ -86,7 +107,10 @@ def build(cfg: Config) -> tuple[System, RunState]:
             walls.add_box(w.lo, w.hi, dim=dim, type=index[w.material], name=w.name)
 
     rng = np.random.default_rng(cfg.run.seed)
-    particles = build_particles(cfg, index, rng)
+    if cfg.scenario.kind == "drop_test":
+        particles = drop_test_setup(cfg, materials, index, walls)
+    else:
+        particles = build_particles(cfg, index, rng)
     for m in materials:
         of_type = particles.radius[particles.type == index[m.name]]
         if of_type.size and m.lubrication_shell >= of_type.min():

@@ -12,7 +12,8 @@ import typing
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (BaseModel, ConfigDict, Field, ValidationError, field_validator,
+                      model_validator)
 
 Vec = Annotated[list[float], Field(min_length=2, max_length=3)]
 PosFloat = Annotated[float, Field(gt=0)]
@@ -185,6 +186,29 @@ class ScenarioConfig(_Strict):
     kind: Literal["granular", "collision"] = "granular"
 
 
+class DropTestConfig(_Strict):
+    """A sphere dropped (or launched) onto a horizontal wall in fluid (paper Sec. 3).
+
+    The scenario places the sphere and the wall itself: give no [[particles]] or walls.
+    Heights are measured from the shell's outer edge (gap h_0 above the wall)."""
+
+    kind: Literal["drop_test"]
+    material: str  # the sphere's material (density and lubrication_shell)
+    wall_material: str
+    radius: PosFloat = 4e-4  # [m]
+    drop_height: PosFloat | None = None  # h1: release at rest this far above the shell edge [m]
+    launch_speed: PosFloat | None = None  # or: launched downwards from just outside the shell [m/s]
+
+    @model_validator(mode="after")
+    def _one_start(self):
+        if (self.drop_height is None) == (self.launch_speed is None):
+            raise ValueError("give exactly one of drop_height [m] or launch_speed [m/s]")
+        return self
+
+
+AnyScenario = Annotated[Union[ScenarioConfig, DropTestConfig], Field(discriminator="kind")]
+
+
 class Config(_Strict):
     run: RunConfig
     domain: DomainConfig | None = None
@@ -193,8 +217,15 @@ class Config(_Strict):
     contact: ContactConfig
     contact_override: list[ContactOverride] = []
     walls: list[WallConfig] = []
-    particles: Annotated[list[ParticleGroupConfig], Field(min_length=1)]
-    scenario: ScenarioConfig = ScenarioConfig()
+    particles: list[ParticleGroupConfig] = []
+    scenario: AnyScenario = ScenarioConfig()
+
+    @field_validator("scenario", mode="before")
+    @classmethod
+    def _default_kind(cls, value):
+        if isinstance(value, dict) and "kind" not in value:
+            return {**value, "kind": "granular"}
+        return value
 
     @model_validator(mode="after")
     def _cross_checks(self):
@@ -207,6 +238,16 @@ class Config(_Strict):
             if name not in names:
                 raise ValueError(f"{where}: unknown material '{name}' (defined: {', '.join(names)})")
 
+        if self.scenario.kind == "drop_test":
+            if self.particles or self.walls:
+                raise ValueError("scenario 'drop_test' places its sphere and wall itself: "
+                                 "remove [[particles]] and [[walls]]")
+            need(self.scenario.material, "scenario.material")
+            need(self.scenario.wall_material, "scenario.wall_material")
+            if next(m for m in self.materials if m.name == self.scenario.material).density is None:
+                raise ValueError(f"scenario: material '{self.scenario.material}' needs a density")
+        elif not self.particles:
+            raise ValueError("missing [[particles]]: give at least one particle group")
         for k, g in enumerate(self.particles):
             need(g.material, f"particles[{k}].material")
             if next(m for m in self.materials if m.name == g.material).density is None:
@@ -224,8 +265,11 @@ class Config(_Strict):
             raise ValueError(f"contact model '{lubricated[0]}' needs a [fluid] section "
                              "(viscosity [Pa s], density [kg/m^3])")
         if lubricated:
-            for k, g in enumerate(self.particles):
-                mat = next(m for m in self.materials if m.name == g.material)
+            used = [g.material for g in self.particles]
+            if self.scenario.kind == "drop_test":
+                used.append(self.scenario.material)
+            for name in used:
+                mat = next(m for m in self.materials if m.name == name)
                 if mat.lubrication_shell <= 0.0:
                     raise ValueError(f"materials: '{mat.name}' needs lubrication_shell > 0 [m] "
                                      f"for contact model '{lubricated[0]}'")
@@ -306,7 +350,8 @@ def _one_line(exc: ValidationError, data: dict) -> str:
     return f"{key} = {err.get('input')!r}: {msg}{more}"
 
 
-_TAGS = {"kelvin_voigt", "lubrication_paper", "lubrication_rough", "plane", "box"}
+_TAGS = {"kelvin_voigt", "lubrication_paper", "lubrication_rough", "plane", "box",
+         "granular", "collision", "drop_test"}
 
 
 def _is_tag(p) -> bool:

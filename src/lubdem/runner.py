@@ -92,6 +92,10 @@ def run_config(cfg: Config, out_dir: str | Path, *, config_text: str = "",
                     write_frame(rf)
                 if bar is not None and k % chunk == 0:
                     bar.update(chunk)
+                if getattr(scenario, "done", False):
+                    rf.append_series(**energy_row(sim))
+                    write_frame(rf)
+                    break
         finally:
             if bar is not None:
                 bar.close()

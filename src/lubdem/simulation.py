@@ -251,8 +251,7 @@ class Simulation:
         cutoff = list_cutoff(p.radius, self.system.tables.gap_range, s.pairs.skin)
         order = cell_order(p.x, cutoff, self._lo, self._box_len)
         if np.array_equal(order, np.arange(p.n)):
-            self._rebuild()
-            return
+            return  # already sorted
         old_ids = p.id.copy()
         p.permute(order)
         s.pairs.x_ref[...] = s.pairs.x_ref[order]

@@ -1,16 +1,19 @@
 """Scenarios: what a run measures and reports in ``summary.json``.
 
 A scenario is built from the simulation and is called after every step (``observe``); at the
-end ``summary`` returns its scalar results. ``get(kind)`` looks a scenario up by the config's
+end ``summary`` returns its scalar results. A scenario with a true ``done`` attribute ends
+the run early (the drop test stops at its rebound apex). ``get(kind)`` looks a scenario up by the config's
 ``scenario.kind``.
 """
 
 from __future__ import annotations
 
 from lubdem.scenarios.collision import CollisionScenario
+from lubdem.scenarios.drop_test import DropTestScenario
 from lubdem.scenarios.granular import GranularScenario
 
-SCENARIOS = {"granular": GranularScenario, "collision": CollisionScenario}
+SCENARIOS = {"granular": GranularScenario, "collision": CollisionScenario,
+             "drop_test": DropTestScenario}
 
 
 def get(kind: str):

@@ -1,0 +1,98 @@
+"""The drop test (paper Sec. 3): restitution of a sphere hitting a wall in fluid.
+
+Measured on line from the gap h between sphere and wall (wall 0, the floor) and the vertical
+velocity, with crossings interpolated linearly between steps:
+
+- ``impact_velocity``: approach speed where h first falls below h_0 (the shell's outer edge);
+- ``contact_velocity``: speed where h first falls below 0 (real contact), 0 if never;
+- ``rebound_velocity``: speed where h rises back above h_0, 0 if it never does (``stuck``);
+- ``restitution_velocity`` = rebound / impact;
+- ``restitution_height`` = sqrt(h2 / h1) (Eq. 22): h2 the apex of the rebound above the shell
+  edge, h1 the drop height (launch mode: impact_velocity^2 / 2g, its free-fall equivalent);
+- ``stokes_number`` = m v / (6 pi mu r^2) (Eq. 23) with v = impact_velocity, and
+  ``stokes_number_free_fall`` with v = sqrt(2 g h1).
+The run ends at the rebound apex, when the sphere has come to rest inside its shell (speed
+below ``STUCK_SPEED`` times the impact speed and not growing), or at run.duration.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lubdem.simulation import Gravity
+
+
+#: Speed, relative to the impact speed, below which a sphere inside its shell counts as at rest.
+STUCK_SPEED = 1e-6
+
+
+class DropTestScenario:
+    def __init__(self, sim, cfg):
+        sc = cfg.scenario
+        self.g = float(np.linalg.norm(sum(
+            (prov.g for prov in sim.system.providers if isinstance(prov, Gravity)),
+            np.zeros(sim.system.dim))))
+        p = sim.state.particles
+        tables = sim.system.tables
+        self.h0 = float(tables.gap_range[p.type[0], sim.system.walls.type[0]])
+        self.radius = float(p.radius[0])
+        self.mass = float(p.mass[0])
+        self.mu = cfg.fluid.viscosity if cfg.fluid else None
+        self.drop_height = sc.drop_height
+        self.prev = self._measure(sim)
+        self.impact = self.contact = self.rebound = None
+        self.apex = None
+        self.done = False
+
+    def _measure(self, sim):
+        p = sim.state.particles
+        return float(p.x[0, -1] - self.radius), float(p.v[0, -1]), sim.state.time
+
+    def _crossing(self, level, now):
+        """Speed |v| where the gap crossed ``level`` between the previous step and now."""
+        (h0, v0, _), (h1, v1, _) = self.prev, now
+        f = (h0 - level) / (h0 - h1) if h0 != h1 else 1.0
+        return abs(v0 + f * (v1 - v0))
+
+    def observe(self, sim) -> None:
+        now = self._measure(sim)
+        h_prev, h = self.prev[0], now[0]
+        if self.impact is None and h_prev >= self.h0 > h:
+            self.impact = self._crossing(self.h0, now)
+        elif self.impact is not None and self.contact is None and h_prev >= 0.0 > h:
+            self.contact = self._crossing(0.0, now)
+        elif self.impact is not None and self.rebound is None and h_prev < self.h0 <= h:
+            self.rebound = self._crossing(self.h0, now)
+        elif self.rebound is not None and self.prev[1] > 0.0 >= now[1]:
+            self.apex = h_prev + (h - h_prev) * self.prev[1] / (self.prev[1] - now[1]) - self.h0
+            self.done = True
+        elif (self.impact is not None and self.rebound is None and h < self.h0
+              and abs(now[1]) < STUCK_SPEED * self.impact and abs(now[1]) <= abs(self.prev[1])):
+            self.done = True  # came to rest inside the film: stuck
+        self.prev = now
+
+    def _stokes(self, v):
+        if self.mu is None or v is None:
+            return math.nan
+        return self.mass * v / (6.0 * math.pi * self.mu * self.radius**2)
+
+    def summary(self) -> dict:
+        impact = self.impact or 0.0
+        h1 = self.drop_height if self.drop_height is not None else impact**2 / (2.0 * self.g)
+        rebound = self.rebound or 0.0
+        e_h = math.sqrt(max(self.apex, 0.0) / h1) if self.apex is not None and h1 > 0 else 0.0
+        return {
+            "impact_velocity": impact,
+            "contact_velocity": self.contact or 0.0,
+            "rebound_velocity": rebound,
+            "restitution_velocity": rebound / impact if impact > 0 else 0.0,
+            "restitution_height": e_h,
+            "stokes_number": self._stokes(impact),
+            "stokes_number_free_fall": self._stokes(math.sqrt(2.0 * self.g * h1)),
+            "stuck": self.impact is not None and self.rebound is None,
+            "drop_height": h1,
+            "shell_gap": self.h0,
+            "rebound_height": self.apex if self.apex is not None else 0.0,
+        }

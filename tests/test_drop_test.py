@@ -1,0 +1,49 @@
+"""The drop-test scenario: its measurements agree with kinematics and with each other."""
+
+import copy
+import math
+
+import pytest
+
+from lubdem.config import parse_config
+from lubdem.runner import run_config
+
+DROP = {
+    "run": {"duration": 0.1, "vtk": False},
+    "materials": [{"name": "glass", "density": 2500.0, "lubrication_shell": 4e-5},
+                  {"name": "wall"}],
+    "fluid": {"viscosity": 0.002, "density": 1000.0, "drag": False, "buoyancy": False},
+    "contact": {"model": "lubrication_rough", "restitution": 0.97, "collision_time": 2e-5,
+                "wet_friction": 0.1},
+    "scenario": {"kind": "drop_test", "material": "glass", "wall_material": "wall",
+                 "radius": 4e-4, "drop_height": 1e-3},
+}
+
+
+def run(tmp_path, **edits):
+    data = copy.deepcopy(DROP)
+    for section, values in edits.items():
+        data[section].update(values)
+    return run_config(parse_config(data), tmp_path)
+
+
+def test_drop_in_free_fall(tmp_path):
+    s = run(tmp_path)
+    v_ff = math.sqrt(2 * 9.81 * 1e-3)
+    assert s["impact_velocity"] == pytest.approx(v_ff, rel=1e-3)
+    assert s["stokes_number"] == pytest.approx(s["stokes_number_free_fall"], rel=1e-3)
+    assert not s["stuck"] and s["rebound_velocity"] > 0
+    # Without drag the rebound height and the exit speed tell the same restitution.
+    assert s["restitution_height"] == pytest.approx(s["restitution_velocity"], rel=1e-3)
+    mass = 4 / 3 * math.pi * 4e-4**3 * 2500
+    assert s["stokes_number"] == pytest.approx(
+        mass * s["impact_velocity"] / (6 * math.pi * 0.002 * 4e-4**2), rel=1e-12)
+    assert 0 < s["contact_velocity"] < s["impact_velocity"]
+
+
+def test_launch_mode_and_sticking(tmp_path):
+    s = run(tmp_path / "a", scenario={"drop_height": None, "launch_speed": 0.1})
+    assert s["impact_velocity"] == pytest.approx(0.1, rel=2e-3)
+    s = run(tmp_path / "b", scenario={"drop_height": None, "launch_speed": 0.02})
+    assert s["stokes_number"] < 11.0  # below St_c = 11.4 of this roughness ratio
+    assert s["stuck"] and s["rebound_velocity"] == 0.0 and s["restitution_velocity"] == 0.0
