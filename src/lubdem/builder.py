@@ -6,6 +6,7 @@ import numpy as np
 
 from lubdem.config import Config
 from lubdem.coupling import StillFluid
+from lubdem.scenarios import drop_test
 from lubdem.materials import ContactSpec, Fluid, Material, build_tables
 from lubdem.placement import lattice_positions, random_positions
 from lubdem.simulation import Gravity, RunState, Simulation, System, automatic_time_step
@@ -60,27 +61,6 @@ def build_particles(cfg: Config, index: dict[str, int], rng: np.random.Generator
     return p
 
 
-def drop_test_setup(cfg: Config, materials: list[Material], index: dict[str, int],
-                    walls: Walls) -> ParticleState:
-    """The drop test's wall (the plane through the origin, normal up the last axis) and
-    sphere: at rest drop_height above its shell's outer edge, or launched downwards from just
-    outside the shell."""
-    sc, dim = cfg.scenario, cfg.run.dim
-    up = np.zeros(dim)
-    up[-1] = 1.0
-    walls.add_plane(np.zeros(dim), up, type=index[sc.wall_material], name="floor")
-    mat, wall = materials[index[sc.material]], materials[index[sc.wall_material]]
-    h0 = mat.lubrication_shell + wall.lubrication_shell
-    x = np.zeros((1, dim))
-    v = np.zeros((1, dim))
-    if sc.drop_height is not None:
-        x[0, -1] = sc.radius + h0 + sc.drop_height
-    else:
-        x[0, -1] = sc.radius + h0 * (1.0 + 1e-3) + 1e-12
-        v[0, -1] = -sc.launch_speed
-    return ParticleState.create(x, sc.radius, mat.density, v=v, type=index[sc.material])
-
-
 def build(cfg: Config) -> tuple[System, RunState]:
     dim = cfg.run.dim
     materials = [Material(m.name, m.density or 0.0, m.lubrication_shell) for m in cfg.materials]
@@ -108,7 +88,7 @@ def build(cfg: Config) -> tuple[System, RunState]:
 
     rng = np.random.default_rng(cfg.run.seed)
     if cfg.scenario.kind == "drop_test":
-        particles = drop_test_setup(cfg, materials, index, walls)
+        particles = drop_test.place(cfg, materials, index, walls)
     else:
         particles = build_particles(cfg, index, rng)
     for m in materials:

@@ -22,6 +22,27 @@ import math
 import numpy as np
 
 from lubdem.simulation import Gravity
+from lubdem.state import ParticleState
+
+
+def place(cfg, materials, index: dict[str, int], walls) -> ParticleState:
+    """The drop test's wall (the plane through the origin, normal up the last axis) and
+    sphere: at rest drop_height above its shell's outer edge, or launched downwards from just
+    outside the shell."""
+    sc, dim = cfg.scenario, cfg.run.dim
+    up = np.zeros(dim)
+    up[-1] = 1.0
+    walls.add_plane(np.zeros(dim), up, type=index[sc.wall_material], name="floor")
+    mat, wall = materials[index[sc.material]], materials[index[sc.wall_material]]
+    h0 = mat.lubrication_shell + wall.lubrication_shell
+    x = np.zeros((1, dim))
+    v = np.zeros((1, dim))
+    if sc.drop_height is not None:
+        x[0, -1] = sc.radius + h0 + sc.drop_height
+    else:
+        x[0, -1] = sc.radius + h0 * (1.0 + 1e-3) + 1e-12
+        v[0, -1] = -sc.launch_speed
+    return ParticleState.create(x, sc.radius, mat.density, v=v, type=index[sc.material])
 
 
 #: Speed, relative to the impact speed, below which a sphere inside its shell counts as at rest.
