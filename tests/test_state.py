@@ -1,7 +1,6 @@
 """The run state serialises whole; threads change only the summation order."""
 
 import numpy as np
-import pytest
 
 from lubdem.simulation import RunState, Simulation
 from lubdem.testing import floor, kv_spec, make_sim

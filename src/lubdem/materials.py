@@ -44,7 +44,7 @@ class ContactTables:
     """Dense per-pair-type tables passed to the kernels."""
 
     model: np.ndarray  # (nt, nt) int32 model id
-    params: np.ndarray  # (nt, nt, nparam) float64 parameter rows
+    params: np.ndarray  # (nt, nt, PARAM_SLOTS) float64 parameter rows
     gap_range: np.ndarray  # (nt, nt) float64: the law acts for gap h < gap_range [m]
     names: list[list[str]]  # model name per pair type, for reports
 
@@ -81,7 +81,6 @@ def build_tables(materials: list[Material], default: ContactSpec,
                 fluid_density=fluid.density if fluid else None,
                 shell_gap=materials[i].lubrication_shell + materials[j].lubrication_shell)
             rows[i][j] = (model, model.build_row(context=context, **specs[i][j].params))
-    nparam = PARAM_SLOTS
     for row in rows:
         for model, r in row:
             if r.size > PARAM_SLOTS:
@@ -89,7 +88,7 @@ def build_tables(materials: list[Material], default: ContactSpec,
                                  f"take at most PARAM_SLOTS = {PARAM_SLOTS}")
     tables = ContactTables(
         model=np.zeros((nt, nt), np.int32),
-        params=np.zeros((nt, nt, nparam)),
+        params=np.zeros((nt, nt, PARAM_SLOTS)),
         gap_range=np.zeros((nt, nt)),
         names=[[rows[i][j][0].name for j in range(nt)] for i in range(nt)],
     )

@@ -60,6 +60,12 @@ class System:
     #: read NaN and the contact kernel skips that arithmetic.
     track_energy: bool = True
 
+    @property
+    def gravity(self) -> np.ndarray:
+        """The gravitational acceleration acting on the particles (dim,) [m/s^2]."""
+        return sum((prov.g for prov in self.providers if isinstance(prov, Gravity)),
+                   np.zeros(self.dim))
+
 
 @dataclass
 class RunState:
@@ -69,7 +75,7 @@ class RunState:
     pairs: PairList  # particle pairs and particle-wall candidates, with their history
     time: float = 0.0  # [s]
     step: int = 0
-    #: Integrated dissipation by mechanism [J] and work of non-contact forces [J].
+    #: Integrated contact dissipation by mechanism [J] (``ENERGY_KEYS``).
     energy: dict = field(default_factory=lambda: {k: 0.0 for k in ENERGY_KEYS})
     rng_state: dict = field(default_factory=dict)
 
@@ -256,7 +262,6 @@ class Simulation:
         p.permute(order)
         s.pairs.x_ref[...] = s.pairs.x_ref[order]
         self._rebuild(old_ids=old_ids)
-
 
     def remove_particles(self, remove: np.ndarray) -> int:
         """Remove particles where ``remove`` is True; pair history survives by id."""

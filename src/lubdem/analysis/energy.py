@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from lubdem.simulation import Gravity
 from lubdem.state import ParticleState
 
 
@@ -17,8 +16,7 @@ def energy_row(sim) -> dict[str, float]:
     """One time-series row: time and the energy terms of the run."""
     p = sim.state.particles
     et, er = p.kinetic_energy()
-    g = sum((prov.g for prov in sim.system.providers if isinstance(prov, Gravity)),
-            np.zeros(p.dim))
+    g = sim.system.gravity
     row = {
         "time": sim.state.time,
         "n_particles": float(p.n),

@@ -20,7 +20,6 @@ from lubdem.contact import dispatch, kelvin_voigt, lubrication
 class ContactModel:
     name: str
     model_id: int
-    nparam: int
     build_row: Callable[..., np.ndarray]  # (context=PairContext, **config values) -> row
     collision_time: Callable[[np.ndarray, float], float]  # (row, m_eff [kg]) -> t_c [s]
     interaction_range: Callable[[np.ndarray], float]  # row -> gap below which it acts [m]
@@ -64,7 +63,6 @@ register(
     ContactModel(
         name="kelvin_voigt",
         model_id=dispatch.KELVIN_VOIGT,
-        nparam=kelvin_voigt.NPARAM,
         build_row=_without_context(kelvin_voigt.build_row),
         collision_time=kelvin_voigt.collision_time,
         interaction_range=lambda row: 0.0,
@@ -75,7 +73,6 @@ register(
 for _name, _id, _build in (
         ("lubrication_paper", dispatch.LUBRICATION_PAPER, lubrication.build_paper_row),
         ("lubrication_rough", dispatch.LUBRICATION_ROUGH, lubrication.build_rough_row)):
-    register(ContactModel(name=_name, model_id=_id, nparam=lubrication.NPARAM,
-                          build_row=_build, collision_time=kelvin_voigt.collision_time,
+    register(ContactModel(name=_name, model_id=_id, build_row=_build, collision_time=kelvin_voigt.collision_time,
                           interaction_range=lubrication.interaction_range,
                           doc=lubrication.__doc__ or ""))

@@ -21,7 +21,6 @@ import math
 
 import numpy as np
 
-from lubdem.simulation import Gravity
 from lubdem.state import ParticleState
 
 
@@ -52,9 +51,7 @@ STUCK_SPEED = 1e-6
 class DropTestScenario:
     def __init__(self, sim, cfg):
         sc = cfg.scenario
-        self.g = float(np.linalg.norm(sum(
-            (prov.g for prov in sim.system.providers if isinstance(prov, Gravity)),
-            np.zeros(sim.system.dim))))
+        self.g = float(np.linalg.norm(sim.system.gravity))
         p = sim.state.particles
         tables = sim.system.tables
         self.h0 = float(tables.gap_range[p.type[0], sim.system.walls.type[0]])
