@@ -26,6 +26,15 @@ def lubdem(*args, cwd=None):
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
 def test_every_example_config_runs_a_few_steps(path):
+    if "[sweep]" in path.read_text():  # a sweep file: its first and last points
+        from lubdem.sweep import load_sweep
+
+        _, points = load_sweep(path)
+        for pt in (points[0], points[-1]):
+            sim = Simulation(*build(pt.parsed))
+            sim.run_steps(5)
+            assert np.all(np.isfinite(sim.state.particles.x)) and sim.state.step == 5
+        return
     cfg, _ = load_config(path)
     system, state = build(cfg)
     sim = Simulation(system, state)
@@ -138,9 +147,19 @@ def test_lubricated_config_builds_with_shell_range_and_fluid_viscosity():
     assert 0.0 < -state.particles.v[0, 2] < 0.1
 
 
+def test_default_shell_is_a_tenth_of_the_radius():
+    import copy
+
+    data = copy.deepcopy(LUBRICATED)
+    data["materials"][0].pop("lubrication_shell")
+    system, _ = build(parse_config(data))
+    assert system.tables.gap_range[0, 1] == pytest.approx(0.1 * 4e-4, rel=1e-12)
+    assert system.tables.gap_range[0, 0] == pytest.approx(0.2 * 4e-4, rel=1e-12)
+
+
 @pytest.mark.parametrize("edit,expect", [
     (lambda d: d.pop("fluid"), "needs a [fluid] section"),
-    (lambda d: d["materials"][0].pop("lubrication_shell"), "needs lubrication_shell > 0"),
+    (lambda d: d["materials"][0].update(lubrication_shell=0.0), "needs lubrication_shell > 0"),
     (lambda d: d["materials"][0].update(lubrication_shell=5e-4), "must be smaller than"),
     (lambda d: d["contact"].update(friction=0.3), "unknown key 'contact.friction'"),
 ])

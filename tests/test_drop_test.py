@@ -47,3 +47,29 @@ def test_launch_mode_and_sticking(tmp_path):
     s = run(tmp_path / "b", scenario={"drop_height": None, "launch_speed": 0.02})
     assert s["stokes_number"] < 11.0  # below St_c = 11.4 of this roughness ratio
     assert s["stuck"] and s["rebound_velocity"] == 0.0 and s["restitution_velocity"] == 0.0
+
+
+def test_free_flight_steps_change_nothing_but_the_cost(tmp_path):
+    """Long steps while nothing is in range: the same impact and rebound (velocity Verlet is
+    exact for a constant force) at a fraction of the steps. The contact steps meet the shell
+    at another phase, which moves e by 1.7e-6 (measured)."""
+    fine = run(tmp_path / "fine")
+    fast = run(tmp_path / "fast", run={"flight_dt": 1e-4})
+    assert fast["steps"] < 0.3 * fine["steps"]
+    assert fast["impact_velocity"] == pytest.approx(fine["impact_velocity"], rel=1e-6)
+    assert fast["restitution_velocity"] == pytest.approx(fine["restitution_velocity"], rel=1e-5)
+    assert fast["restitution_height"] == pytest.approx(fine["restitution_height"], rel=1e-4)
+
+
+def test_stuck_when_the_energy_left_cannot_lift_it_out_of_the_shell(tmp_path):
+    s = run(tmp_path, fluid={"viscosity": 0.05, "buoyancy": True})
+    assert s["stuck"] and s["stokes_number"] < s["critical_stokes_theory"]
+    assert s["simulated_time"] < 0.05  # stopped on the energy bound, not at run.duration
+
+
+def test_summary_carries_the_closed_form():
+    from lubdem.analysis.restitution import critical_stokes
+
+    # h_0 / h_min = 4e-5 / (1e-3 * 4e-4) = 100, plus 1 for the frozen coefficient.
+    L = math.log(100.0) + 1.0
+    assert critical_stokes(0.97, L) == pytest.approx(L * 1.97 / 0.97, rel=1e-12)

@@ -42,7 +42,7 @@ def test_terminal_settling_velocity_without_a_grid(mu, expect):
 def test_single_particle_drag_equals_cd_area_dynamic_pressure():
     v = np.array([[0.03, -0.04, 0.12]])
     force = np.zeros((1, 3))
-    add_still_fluid_forces(force, v, np.array([D / 2]), G, RHO_F, 1e-3, False, True)
+    add_still_fluid_forces(force, v, np.array([D / 2]), G, RHO_F, 1e-3, False, True, 0.0)
     speed = np.linalg.norm(v)
     cd = schiller_naumann_cd(RHO_F * speed * D / 1e-3)
     expect = -cd * (math.pi * D**2 / 4) * 0.5 * RHO_F * speed * v[0]
@@ -80,3 +80,24 @@ def test_sphere_released_at_rest_on_a_wall_in_fluid_stays_at_rest():
     assert top < delta * math.sqrt(k / p.mass[0])
     assert abs(p.v[0, 2]) < 1e-9
     assert D / 2 - p.x[0, 2] == pytest.approx(delta, rel=1e-6)
+
+
+def test_added_mass_slows_the_acceleration_but_not_the_buoyant_weight():
+    """Released from rest without drag: (m + C_a rho_f V) dv/dt = (rho_p - rho_f) V g."""
+    from lubdem.config import parse_config
+    from lubdem.builder import build_simulation
+
+    rho_p, rho_f, ca = 2650.0, 1000.0, 0.5
+    cfg = parse_config({
+        "run": {"duration": 1e-3, "dt": 1e-5},
+        "materials": [{"name": "sand", "density": rho_p}],
+        "fluid": {"viscosity": 1e-3, "density": rho_f, "drag": False, "added_mass": ca},
+        "contact": {"model": "kelvin_voigt", "restitution": 0.5, "stiffness": 1e3,
+                    "friction": 0.5},
+        "particles": [{"material": "sand", "layout": "list", "radius": 1e-3,
+                       "positions": [[0.0, 0.0, 0.0]]}],
+    })
+    sim = build_simulation(cfg)
+    sim.run_steps(100)
+    expect = -9.81 * (rho_p - rho_f) / (rho_p + ca * rho_f) * sim.state.time
+    assert sim.state.particles.v[0, 2] == pytest.approx(expect, rel=1e-12)

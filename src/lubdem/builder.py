@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from lubdem.config import Config
+from lubdem.config import LUBRICATION_MODELS, Config
+from lubdem.contact.lubrication import DEFAULT_SHELL_RATIO
 from lubdem.coupling import StillFluid
 from lubdem.scenarios import drop_test
 from lubdem.materials import ContactSpec, Fluid, Material, build_tables
@@ -61,9 +62,38 @@ def build_particles(cfg: Config, index: dict[str, int], rng: np.random.Generator
     return p
 
 
+#: Longest free-flight step as a fraction of the drag's relaxation time.
+FLIGHT_DRAG_FRACTION = 0.02
+
+
+def lubrication_shells(cfg: Config) -> dict[str, float]:
+    """Shell thickness s [m] per material: as configured; under a lubrication model, a particle
+    material without one gets ``DEFAULT_SHELL_RATIO`` times its smallest radius (the range where
+    the lubrication form of the film force holds: docs/theory.md); otherwise 0."""
+    lubricated = any(c.model in LUBRICATION_MODELS
+                     for c in [cfg.contact, *(o.contact for o in cfg.contact_override)])
+    radii: dict[str, float] = {}
+    for g in cfg.particles:
+        r = g.radius if g.radius is not None else g.radius_range[0]
+        radii[g.material] = min(r, radii.get(g.material, r))
+    if cfg.scenario.kind == "drop_test":
+        sc = cfg.scenario
+        radii[sc.material] = min(sc.radius, radii.get(sc.material, sc.radius))
+    shells = {}
+    for m in cfg.materials:
+        if m.lubrication_shell is not None:
+            shells[m.name] = m.lubrication_shell
+        elif lubricated and m.name in radii:
+            shells[m.name] = DEFAULT_SHELL_RATIO * radii[m.name]
+        else:
+            shells[m.name] = 0.0
+    return shells
+
+
 def build(cfg: Config) -> tuple[System, RunState]:
     dim = cfg.run.dim
-    materials = [Material(m.name, m.density or 0.0, m.lubrication_shell) for m in cfg.materials]
+    shells = lubrication_shells(cfg)
+    materials = [Material(m.name, m.density or 0.0, shells[m.name]) for m in cfg.materials]
     index = {m.name: i for i, m in enumerate(materials)}
     overrides = {tuple(o.materials): contact_spec(o.contact) for o in cfg.contact_override}
     fluid = Fluid(cfg.fluid.viscosity, cfg.fluid.density) if cfg.fluid else None
@@ -107,12 +137,20 @@ def build(cfg: Config) -> tuple[System, RunState]:
                                                              else [0.0, 0.0, -9.81])
     g = np.array(g, float)
     providers = [Gravity(g)]
-    if cfg.fluid is not None and (cfg.fluid.buoyancy or cfg.fluid.drag):
-        providers.append(StillFluid(cfg.fluid.density, cfg.fluid.viscosity, g,
-                                    buoyancy=cfg.fluid.buoyancy, drag=cfg.fluid.drag))
+    flight_dt = cfg.run.flight_dt
+    f = cfg.fluid
+    if f is not None and (f.buoyancy or f.drag or f.added_mass):
+        still = StillFluid(f.density, f.viscosity, g, buoyancy=f.buoyancy, drag=f.drag,
+                           added_mass=f.added_mass)
+        particles.mass = still.with_added_mass(particles.mass, particles.radius)
+        providers.append(still)
+        if flight_dt is not None:  # explicit drag stays accurate within a free-flight step
+            flight_dt = min(flight_dt, FLIGHT_DRAG_FRACTION * still.relaxation_time(
+                particles.mass, particles.radius))
     system = System(dim=dim, domain=domain, walls=walls, tables=tables, dt=dt, skin=skin,
                     threads=cfg.run.threads, providers=providers,
-                    sort_interval=cfg.run.sort_interval, track_energy=cfg.run.energy_budget)
+                    sort_interval=cfg.run.sort_interval, track_energy=cfg.run.energy_budget,
+                    flight_dt=flight_dt)
     state = RunState.initial(particles, skin, cfg.run.seed)
     state.rng_state = rng.bit_generator.state
     return system, state

@@ -1,4 +1,5 @@
-"""Command line: ``lubdem run CONFIG.toml --out DIR``, ``lubdem snapshot DIR --out PNG``.
+"""Command line: ``lubdem run CONFIG.toml --out DIR``, ``lubdem sweep SWEEP.toml --out DIR``,
+``lubdem plot restitution SWEEP_DIR``, ``lubdem snapshot DIR --out PNG``.
 
 Configuration errors print one line and exit with status 2 (no traceback).
 """
@@ -32,6 +33,58 @@ def _run(args) -> int:
     return 0
 
 
+def _sweep(args) -> int:
+    from lubdem.config import ConfigError
+    from lubdem.sweep import load_sweep, run_sweep_local
+
+    try:
+        sweep, points = load_sweep(args.sweep)
+    except ConfigError as exc:
+        print(f"lubdem: sweep error: {exc}", file=sys.stderr)
+        return 2
+    if not args.quiet:
+        print(f"{len(points)} points ({' x '.join(f'{len(v)} {k}' for k, v in sweep.axes)}, "
+              f"{sweep.combine}) into {args.out}")
+    rows = run_sweep_local(sweep, points, args.out, workers=args.workers,
+                           progress=not args.quiet)
+    failed = [r for r in rows if r["status"] != "ok"]
+    for r in failed:
+        print(f"lubdem: point {r['point']} failed: {r['error']}", file=sys.stderr)
+    if not args.quiet:
+        print(f"wrote {Path(args.out) / 'results.csv'} ({len(rows) - len(failed)} ok, "
+              f"{len(failed)} failed)")
+    return 1 if failed else 0
+
+
+def _plot(args) -> int:
+    from lubdem.sweep import read_results
+
+    results = Path(args.source)
+    results = results / "results.csv" if results.is_dir() else results
+    if not results.is_file():
+        print(f"lubdem: error: {results}: no such results file", file=sys.stderr)
+        return 2
+    from lubdem.analysis.restitution import critical_stokes_from_points
+    from lubdem.plotting import drop_test_rows, restitution_figures
+
+    table = read_results(results)
+    try:
+        written = restitution_figures(table, args.out or results.parent)
+    except ValueError as exc:
+        print(f"lubdem: error: {results}: {exc}", file=sys.stderr)
+        return 2
+    for path in written:
+        print(f"wrote {path}")
+    rows = drop_test_rows(table)
+    for model in sorted({r["contact_model"] for r in rows}):
+        mine = [r for r in rows if r["contact_model"] == model]
+        measured = critical_stokes_from_points([r["stokes_number"] for r in mine],
+                                               [r["e"] for r in mine])
+        print(f"{model}: critical Stokes number {measured:.3g} (bracketed by the points), "
+              f"closed form {mine[0]['critical_stokes_theory']:.3g}")
+    return 0
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -51,6 +104,17 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--out", required=True, help="run directory to write")
     run.add_argument("--threads", type=_positive_int, default=None, help="override run.threads")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw = sub.add_parser("sweep", help="run a parameter sweep (base config + values to vary)")
+    sw.add_argument("sweep", help="sweep file (TOML; see docs/sweeps.md)")
+    sw.add_argument("--out", required=True, help="sweep directory to write (re-use to resume)")
+    sw.add_argument("--workers", type=_positive_int, default=None,
+                    help="parallel runs (default: the number of cores)")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    plot = sub.add_parser("plot", help="figures from results (restitution: the paper's Figs. 4-5)")
+    plot.add_argument("kind", choices=["restitution"], help="which figures")
+    plot.add_argument("source", help="sweep directory or its results.csv")
+    plot.add_argument("--out", default=None, help="directory for the PNGs (default: beside "
+                      "results.csv)")
     snap = sub.add_parser("snapshot", help="PNG of one frame of a run, grains coloured by speed")
     snap.add_argument("run_dir", help="run directory (holding run.h5)")
     snap.add_argument("--out", required=True, help="PNG file to write")
@@ -63,6 +127,10 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.command == "run":
         return _run(args)
+    if args.command == "sweep":
+        return _sweep(args)
+    if args.command == "plot":
+        return _plot(args)
     if args.command == "snapshot":
         run_h5 = Path(args.run_dir) / "run.h5"
         if not run_h5.is_file():

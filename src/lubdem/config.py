@@ -42,6 +42,9 @@ class RunConfig(_Strict):
     sort_interval: Annotated[int, Field(ge=0)] = 1000  # steps between spatial re-sorts (0: never)
     vtk: bool = True  # write ParaView files
     energy_budget: bool = True  # book contact elastic energy and dissipation by mechanism
+    #: time step [s] while no particle has a neighbour or wall within its neighbour range
+    #: (dilute free flight, e.g. the drop test's fall); default: dt throughout
+    flight_dt: PosFloat | None = None
 
 
 class DomainConfig(_Strict):
@@ -65,7 +68,9 @@ class DomainConfig(_Strict):
 class MaterialConfig(_Strict):
     name: str
     density: PosFloat | None = None  # [kg/m^3]; needed by particle materials only
-    lubrication_shell: Annotated[float, Field(ge=0)] = 0.0  # shell thickness s [m]
+    #: shell thickness s [m]; default under a lubrication model: 0.1 x the smallest radius of
+    #: the material's particles (0 for walls and dry runs)
+    lubrication_shell: Annotated[float, Field(ge=0)] | None = None
 
 
 class FluidConfig(_Strict):
@@ -75,6 +80,9 @@ class FluidConfig(_Strict):
     density: PosFloat  # [kg/m^3]
     buoyancy: bool = True  # buoyant force -rho_f V g on every particle
     drag: bool = True  # Schiller-Naumann drag of the fluid at rest
+    #: added-mass coefficient C_a [-] (0.5 for a sphere): the particle accelerates C_a rho_f V
+    #: of fluid with it. 0: off, as in the paper's drop test.
+    added_mass: Annotated[float, Field(ge=0, le=10)] = 0.0
 
 
 # -- contact models ----------------------------------------------------------------------------
@@ -270,9 +278,10 @@ class Config(_Strict):
                 used.append(self.scenario.material)
             for name in used:
                 mat = next(m for m in self.materials if m.name == name)
-                if mat.lubrication_shell <= 0.0:
+                if mat.lubrication_shell is not None and mat.lubrication_shell <= 0.0:
                     raise ValueError(f"materials: '{mat.name}' needs lubrication_shell > 0 [m] "
-                                     f"for contact model '{lubricated[0]}'")
+                                     f"for contact model '{lubricated[0]}' (or leave it out "
+                                     "for the default, 0.1 x radius)")
         for where, vec in _vectors(self):
             if len(vec) != dim:
                 raise ValueError(f"{where} has {len(vec)} components; run.dim = {dim} needs {dim}")

@@ -252,16 +252,17 @@ class PairList:
                    np.zeros((0, 3)))
 
     def needs_rebuild(self, max_disp_sq: float, wall_point: np.ndarray,
-                      wall_normal: np.ndarray) -> bool:
+                      wall_normal: np.ndarray, margin: float = 1.0) -> bool:
         """True once a particle may have closed half the skin against another particle, or
         the whole skin against a (moving) wall. ``max_disp_sq`` [m^2]: the largest squared
-        particle displacement since the last build (from ``integrate.advance``)."""
+        particle displacement since the last build (from ``integrate.advance``). ``margin`` < 1
+        rebuilds earlier (free-flight steps, which may each cover a fraction of the skin)."""
         if self.wall_ref.shape != wall_point.shape:
             return True
         dp = math.sqrt(max_disp_sq)
         dw = float(np.abs(np.sum((wall_point - self.wall_ref) * wall_normal, axis=1)).max(
             initial=0.0))
-        return 2.0 * dp > self.skin or dp + dw > self.skin
+        return 2.0 * dp > margin * self.skin or dp + dw > margin * self.skin
 
     def build(self, x, radius, ptype, ids, gap_range, lo_domain, box_len, wall_point,
               wall_normal, wall_type, *, old_ids: np.ndarray | None = None) -> None:

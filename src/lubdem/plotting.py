@@ -38,3 +38,97 @@ def snapshot(run_h5: str | Path, out_png: str | Path, frame: int = -1) -> Path:
     fig.savefig(out_png)
     plt.close(fig)
     return Path(out_png)
+
+
+#: Line styles of the contact models in restitution plots.
+MODEL_STYLE = {"lubrication_paper": ("tab:blue", "o"), "lubrication_rough": ("tab:red", "s"),
+               "kelvin_voigt": ("tab:gray", "^")}
+
+
+def drop_test_rows(table: dict[str, list]) -> list[dict]:
+    """Finished drop-test points of a sweep table (``sweep.read_results``) as row dicts, each
+    with ``e``: the restitution from rebound heights (Eq. 22), or from velocities where there
+    is no gravity to define heights."""
+    names = list(table)
+    rows = [dict(zip(names, vals)) for vals in zip(*table.values())]
+    rows = [r for r in rows if r.get("status") == "ok" and r.get("scenario") == "drop_test"
+            and isinstance(r.get("impact_velocity"), float) and r["impact_velocity"] > 0]
+    for r in rows:
+        e_h = r.get("restitution_height")
+        r["e"] = e_h if isinstance(e_h, (int, float)) else r["restitution_velocity"]
+    return rows
+
+
+def restitution_figures(table: dict[str, list], out_dir: str | Path) -> list[Path]:
+    """The paper's Figs. 4 and 5 from a drop-test sweep: restitution (Eq. 22, from rebound
+    heights) against impact speed, one panel per contact model and one line per viscosity;
+    and against the Stokes number (Eq. 23, log axis) with each model's closed form, the
+    Legendre et al. (2006) correlation and the experiments' critical St of about 10."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from lubdem.analysis import restitution as theory
+
+    rows = drop_test_rows(table)
+    if not rows:
+        raise ValueError("no finished drop-test points in this table")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    models = [m for m in MODEL_STYLE if any(r["contact_model"] == m for r in rows)]
+    models += sorted({r["contact_model"] for r in rows} - set(models))
+    mus = sorted({r["viscosity"] for r in rows})
+    cmap = plt.get_cmap("viridis", max(len(mus), 2))
+
+    fig, axes = plt.subplots(1, len(models), figsize=(4.2 * len(models), 3.8), dpi=120,
+                             sharey=True, squeeze=False)
+    for ax, model in zip(axes[0], models):
+        for k, mu in enumerate(mus):
+            pts = sorted((r["impact_velocity"], r["e"]) for r in rows
+                         if r["contact_model"] == model and r["viscosity"] == mu)
+            if pts:
+                v, e = zip(*pts)
+                ax.plot(v, e, "o-", ms=3.5, color=cmap(k), label=f"{mu * 1e3:g} cP")
+        ax.set_xscale("log")
+        ax.set_title(model)
+        ax.set_xlabel("impact speed at the shell edge [m/s]")
+        ax.grid(alpha=0.3, which="both")
+    axes[0][0].set_ylabel("restitution e = sqrt(h2/h1) [-]")
+    axes[0][0].legend(fontsize=7, title="viscosity", title_fontsize=7)
+    fig.tight_layout()
+    speed_png = out / "restitution_vs_speed.png"
+    fig.savefig(speed_png)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=120)
+    st_all = np.array([r["stokes_number"] for r in rows])
+    grid = np.geomspace(max(st_all.min(), 1e-2) * 0.8, st_all.max() * 1.25, 400)
+    for model in models:
+        color, marker = MODEL_STYLE.get(model, ("k", "x"))
+        mine = [r for r in rows if r["contact_model"] == model]
+        st = np.array([r["stokes_number"] for r in mine])
+        e = np.array([r["e"] for r in mine])
+        ax.plot(st, e, marker, ls="none", ms=4, color=color, alpha=0.8, label=model)
+        e_d, width = mine[0]["dry_restitution"], mine[0]["film_log_width"]
+        if width > 0:
+            ax.plot(grid, theory.closed_form_restitution(grid, e_d, width), "-", color=color,
+                    lw=1, label=f"closed form, St_c = {theory.critical_stokes(e_d, width):.1f}")
+    r0 = rows[0]
+    legendre_ratio = r0["stokes_number_legendre"] / r0["stokes_number"]
+    e_dry = max(r["dry_restitution"] for r in rows)
+    ax.plot(grid, theory.legendre_restitution(grid * legendre_ratio, e_dry), "k--", lw=1,
+            label="Legendre et al. 2006")
+    ax.axvline(theory.EXPERIMENT_CRITICAL_STOKES, color="k", ls=":", lw=1,
+               label="experiments' St_c ~ 10")
+    ax.set_xscale("log")
+    ax.set_ylim(-0.03, 1.05)
+    ax.set_xlabel("Stokes number St = m v / (6 pi mu r^2) [-]")
+    ax.set_ylabel("restitution e = sqrt(h2/h1) [-]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    stokes_png = out / "restitution_vs_stokes.png"
+    fig.savefig(stokes_png)
+    plt.close(fig)
+    return [speed_png, stokes_png]

@@ -11,6 +11,7 @@ Layout of ``DIR``:
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 from pathlib import Path
@@ -37,13 +38,18 @@ def write_json_atomic(path: Path, data: dict) -> None:
 
 
 class _Every:
-    """Fires on steps that are multiples of an interval [s] (as a whole number of steps)."""
+    """Fires once each time the simulated time passes a multiple of ``interval`` [s] (steps
+    may vary in length: see ``System.flight_dt``)."""
 
-    def __init__(self, interval: float, dt: float):
-        self.steps = max(1, int(round(interval / dt)))
+    def __init__(self, interval: float, t0: float = 0.0):
+        self.interval = interval
+        self.next = t0 + interval
 
-    def __call__(self, step: int) -> bool:
-        return step % self.steps == 0
+    def __call__(self, t: float) -> bool:
+        if t < self.next * (1.0 - 1e-12):
+            return False
+        self.next += self.interval * max(1, math.floor((t - self.next) / self.interval) + 1)
+        return True
 
 
 def run_config(cfg: Config, out_dir: str | Path, *, config_text: str = "",
@@ -55,10 +61,10 @@ def run_config(cfg: Config, out_dir: str | Path, *, config_text: str = "",
     sim = Simulation(system, state)
     scenario = scenarios.get(cfg.scenario.kind)(sim, cfg)
     sim.observers.append(scenario.observe)
-    nsteps = sim.steps_for(cfg.run.duration)
-    frame_every = _Every(cfg.run.output_interval or cfg.run.duration / 50, system.dt)
+    t_end = state.time + cfg.run.duration
+    frame_every = _Every(cfg.run.output_interval or cfg.run.duration / 50, state.time)
     series_every = _Every(cfg.run.series_interval or cfg.run.output_interval
-                          or cfg.run.duration / 50, system.dt)
+                          or cfg.run.duration / 50, state.time)
     pvd = PvdIndex(out / "particles.pvd") if cfg.run.vtk else None
     if pvd:
         (out / "vtk").mkdir(exist_ok=True)
@@ -81,17 +87,20 @@ def run_config(cfg: Config, out_dir: str | Path, *, config_text: str = "",
         if progress:
             from tqdm import tqdm
 
-            bar = tqdm(total=nsteps, unit="step", mininterval=0.5, smoothing=0.1)
-        chunk = max(1, nsteps // 1000)
+            bar = tqdm(total=cfg.run.duration, unit="s", mininterval=0.5, smoothing=0.1,
+                       bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s simulated "
+                                  "[{elapsed}<{remaining}]")
+        shown = state.time
         try:
-            for k in range(1, nsteps + 1):
+            while state.time < t_end - 0.5 * system.dt:
                 sim.step()
-                if series_every(k):
+                if series_every(state.time):
                     rf.append_series(**energy_row(sim))
-                if frame_every(k):
+                if frame_every(state.time):
                     write_frame(rf)
-                if bar is not None and k % chunk == 0:
-                    bar.update(chunk)
+                if bar is not None and state.step % 200 == 0:
+                    bar.update(state.time - shown)
+                    shown = state.time
                 if getattr(scenario, "done", False):
                     rf.append_series(**energy_row(sim))
                     write_frame(rf)
@@ -106,6 +115,7 @@ def run_config(cfg: Config, out_dir: str | Path, *, config_text: str = "",
             "seed": cfg.run.seed,
             "dim": system.dim,
             "dt": system.dt,
+            "flight_dt": system.flight_dt or system.dt,
             "steps": state.step,
             "simulated_time": state.time,
             "wall_time": wall,

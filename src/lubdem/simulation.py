@@ -59,6 +59,10 @@ class System:
     #: Book contact elastic energy and dissipation by mechanism; without it the energy terms
     #: read NaN and the contact kernel skips that arithmetic.
     track_energy: bool = True
+    #: Time step [s] while no particle has anything within its neighbour range (a dilute free
+    #: flight, such as the drop test's fall); None: always ``dt``. Each such step is further
+    #: limited to move nothing more than ``FLIGHT_STEP_SKIN`` of the skin.
+    flight_dt: float | None = None
 
     @property
     def gravity(self) -> np.ndarray:
@@ -120,6 +124,12 @@ class RunState:
                            if k.startswith("energy/")},
                    rng_state=json.loads(str(d["rng_state"])))
 
+
+#: Largest fraction of the skin a particle (or wall) may cover in one free-flight step. With the
+#: list rebuilt after half the usual displacement (``FLIGHT_REBUILD_MARGIN``), no pair can enter
+#: its interaction range during a long step: it is listed, and stepped with ``dt``, first.
+FLIGHT_STEP_SKIN = 0.125
+FLIGHT_REBUILD_MARGIN = 0.5
 
 ENERGY_KEYS = ("dashpot_dissipation", "lubrication_dissipation", "friction_dissipation")
 
@@ -203,6 +213,7 @@ class Simulation:
         p = s.particles
         w = st.walls
         pl = s.pairs
+        # Contacts always see system.dt: free-flight steps have no listed pairs.
         # Body forces go into the first chunk buffer (zero between evaluations), contacts add
         # to it, and one pass sums the buffers into the state and kicks.
         for prov in st.providers:
@@ -218,8 +229,24 @@ class Simulation:
         for k, name in enumerate(DIAG_NAMES):
             self.diagnostics[name] = float(d[k])
 
+    def step_size(self) -> float:
+        """The next step's dt [s]: ``system.dt``, or a longer free-flight step while nothing
+        is listed as a neighbour of anything (see ``System.flight_dt``)."""
+        st, s = self.system, self.state
+        if st.flight_dt is None or st.flight_dt <= st.dt or s.pairs.npairs or s.pairs.nwall:
+            return st.dt
+        p = s.particles
+        a = np.abs(p.force).max(initial=0.0) / p.mass.min(initial=np.inf) if p.n else 0.0
+        speed = (float(np.abs(p.v).max(initial=0.0)) + a * st.flight_dt) * math.sqrt(st.dim)
+        speed += float(np.linalg.norm(st.walls.velocity, axis=1).max(initial=0.0))
+        if speed == 0.0:
+            return st.flight_dt
+        return float(max(st.dt, min(st.flight_dt, FLIGHT_STEP_SKIN * s.pairs.skin / speed)))
+
     def step(self):
-        s, dt = self.state, self.system.dt
+        s = self.state
+        dt = self.step_size()
+        flight = dt != self.system.dt
         p = s.particles
         half = 0.5 * dt
         interval = self.system.sort_interval
@@ -227,10 +254,11 @@ class Simulation:
             self.sort_particles()
         disp2 = advance(p.x, p.v, p.omega, p.force, p.torque, p.mass, p.inertia, dt, self._lo,
                         self._box_len, s.pairs.x_ref, self._v_pred, self._w_pred)
-        s.time = (s.step + 1) * dt
+        s.time = s.time + dt if self.system.flight_dt else (s.step + 1) * dt
         s.step += 1
         w = self.system.walls
-        if s.pairs.needs_rebuild(disp2, w.points_at(s.time), w.normal):
+        if s.pairs.needs_rebuild(disp2, w.points_at(s.time), w.normal,
+                                 FLIGHT_REBUILD_MARGIN if flight else 1.0):
             self._rebuild()
         self.compute_forces(self._v_pred, self._w_pred, kick=half)
         for key in ENERGY_KEYS:

@@ -46,6 +46,10 @@ NPARAM = kv.NPARAM + 3
 
 #: Default roughness (and cut-off) length relative to R*, as in Yade.
 DEFAULT_ROUGHNESS_RATIO = 1e-3
+#: Default lubrication shell thickness s relative to the particle radius: the film force's
+#: lubrication form is the leading term of the exact sphere-wall resistance for h << R, within
+#: about 10 % at h = 0.1 R (Brenner 1961; Cox & Brenner 1967).
+DEFAULT_SHELL_RATIO = 0.1
 
 
 def build_row(*, context, restitution: float, wet_friction: float,

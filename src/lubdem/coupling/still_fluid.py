@@ -5,6 +5,13 @@ Drag      F_d = -(1/2) rho_f C_d (pi d^2 / 4) |v| v,  Re = rho_f |v| d / mu,
           C_d = 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above (Schiller & Naumann 1933)
 with rho_f [kg/m^3] and mu [Pa s] from the run's fluid section and v the particle velocity at
 which the step evaluates its forces. Rotation feels no fluid torque here.
+
+Added mass (optional, coefficient C_a, 0.5 for a sphere): the fluid accelerated with the
+particle, F_a = -C_a rho_f V dv/dt. It is taken implicitly, as inertia: the particle's mass
+column holds m + C_a rho_f V (``with_added_mass``), and this provider takes the weight of the
+added part back off (-C_a rho_f V g), so the body force stays (rho_p - rho_f) V g. Contacts then
+see the inertial mass too, as they should. The potential-energy column of the run's series
+uses the mass column, so it includes the added part.
 """
 
 from __future__ import annotations
@@ -30,15 +37,17 @@ def schiller_naumann_cd(re):
 
 
 @njit(cache=True, error_model="numpy")
-def add_still_fluid_forces(force, v, radius, g, rho_f, mu, buoyancy, drag):
-    """force (n, dim) += buoyancy and/or Schiller-Naumann drag for velocities v (n, dim)."""
+def add_still_fluid_forces(force, v, radius, g, rho_f, mu, buoyancy, drag, added_mass):
+    """force (n, dim) += buoyancy and/or Schiller-Naumann drag for velocities v (n, dim), and
+    minus the weight of the added mass C_a rho_f V (``added_mass`` = C_a)."""
     n, dim = v.shape
     for i in range(n):
         r = radius[i]
-        if buoyancy:
-            vol = 4.0 / 3.0 * math.pi * r**3
+        vol = 4.0 / 3.0 * math.pi * r**3
+        lift = (1.0 if buoyancy else 0.0) + added_mass
+        if lift != 0.0:
             for a in range(dim):
-                force[i, a] -= rho_f * vol * g[a]
+                force[i, a] -= lift * rho_f * vol * g[a]
         if drag:
             speed2 = 0.0
             for a in range(dim):
@@ -61,10 +70,22 @@ class StillFluid:
     gravity: np.ndarray  # (dim,) [m/s^2], the same g that acts on the particles
     buoyancy: bool = True
     drag: bool = True
+    added_mass: float = 0.0  # C_a [-]; the mass column must include it (``with_added_mass``)
 
     def add(self, state, v, omega, t, force, torque):
         add_still_fluid_forces(force, v, state.radius, self.gravity, self.density,
-                               self.viscosity, self.buoyancy, self.drag)
+                               self.viscosity, self.buoyancy, self.drag, self.added_mass)
+
+    def with_added_mass(self, mass: np.ndarray, radius: np.ndarray) -> np.ndarray:
+        """Inertial mass [kg]: m + C_a rho_f (4/3) pi r^3."""
+        return mass + self.added_mass * self.density * 4.0 / 3.0 * np.pi * radius**3
+
+    def relaxation_time(self, mass: np.ndarray, radius: np.ndarray) -> float:
+        """Shortest Stokes relaxation time m / (6 pi mu r) [s] (an upper bound on the drag's
+        time scale, which shortens as Re grows); inf without drag."""
+        if not self.drag or mass.size == 0:
+            return math.inf
+        return float(np.min(mass / (6.0 * math.pi * self.viscosity * radius)))
 
 
 def terminal_velocity(diameter: float, rho_p: float, rho_f: float, mu: float,

@@ -105,9 +105,12 @@ class RunFile:
         return k
 
     def write_summary(self, summary: Mapping[str, Any]) -> None:
-        """Store scalar values (float, int, bool, str) as attributes of ``/summary``."""
+        """Store scalar values (float, int, bool, str) as attributes of ``/summary``; None
+        (a quantity undefined for this run) is stored as NaN."""
         group = self._f.require_group("summary")
         for key, val in summary.items():
+            if val is None:
+                val = float("nan")
             if not isinstance(val, _SCALAR_TYPES):
                 raise TypeError(f"summary value {key!r} is not a scalar: {type(val).__name__}")
             group.attrs[key] = val

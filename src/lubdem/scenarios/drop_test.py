@@ -8,11 +8,19 @@ velocity, with crossings interpolated linearly between steps:
 - ``rebound_velocity``: speed where h rises back above h_0, 0 if it never does (``stuck``);
 - ``restitution_velocity`` = rebound / impact;
 - ``restitution_height`` = sqrt(h2 / h1) (Eq. 22): h2 the apex of the rebound above the shell
-  edge, h1 the drop height (launch mode: impact_velocity^2 / 2g, its free-fall equivalent);
-- ``stokes_number`` = m v / (6 pi mu r^2) (Eq. 23) with v = impact_velocity, and
-  ``stokes_number_free_fall`` with v = sqrt(2 g h1).
-The run ends at the rebound apex, when the sphere has come to rest inside its shell (speed
-below ``STUCK_SPEED`` times the impact speed and not growing), or at run.duration.
+  edge, h1 the drop height (launch mode: impact_velocity^2 / 2g, its free-fall equivalent;
+  without gravity h1, ``restitution_height`` and ``stokes_number_free_fall`` are null);
+- ``stokes_number`` = m v / (6 pi mu r^2) (Eq. 23) with v = impact_velocity and m the sphere's
+  own mass (without added mass), ``stokes_number_free_fall`` with v = sqrt(2 g h1), and
+  ``stokes_number_legendre`` = (rho_p + rho_f / 2) D v / (9 mu) (Legendre et al. 2006);
+- the contact model's closed form for comparison (``analysis.restitution``):
+  ``dry_restitution``, ``film_log_width`` L and ``critical_stokes_theory``.
+The run ends at the rebound apex (without gravity: on leaving the shell), when the sphere is
+stuck, or at run.duration. Stuck: its
+mechanical energy (kinetic, elastic in the contact, and the buoyant weight W times the gap)
+has fallen below W h_0, so that no rebound can carry it out of its shell (film, dashpot and
+drag only take energy away); without gravity, or without the energy budget, when its speed has
+fallen below ``STUCK_SPEED`` times the impact speed and is not growing.
 """
 
 from __future__ import annotations
@@ -21,6 +29,9 @@ import math
 
 import numpy as np
 
+from lubdem.analysis.restitution import critical_stokes, film_log_width
+from lubdem.contact import kelvin_voigt as kv
+from lubdem.contact import lubrication
 from lubdem.state import ParticleState
 
 
@@ -54,11 +65,23 @@ class DropTestScenario:
         self.g = float(np.linalg.norm(sim.system.gravity))
         p = sim.state.particles
         tables = sim.system.tables
-        self.h0 = float(tables.gap_range[p.type[0], sim.system.walls.type[0]])
+        ti, tw = p.type[0], sim.system.walls.type[0]
+        self.h0 = float(tables.gap_range[ti, tw])
         self.radius = float(p.radius[0])
-        self.mass = float(p.mass[0])
+        self.density = next(m.density for m in cfg.materials if m.name == sc.material)
+        self.mass = 4.0 / 3.0 * math.pi * self.radius**3 * self.density
         self.mu = cfg.fluid.viscosity if cfg.fluid else None
+        self.rho_f = cfg.fluid.density if cfg.fluid else 0.0
+        self.model = tables.names[ti][tw]
+        row = tables.params[ti, tw]
+        self.dry_restitution = kv.restitution(row)
+        self.log_width = (0.0 if self.model == "kelvin_voigt" else film_log_width(
+            self.model, self.h0, row[lubrication.FLOOR_RATIO] * self.radius))
         self.drop_height = sc.drop_height
+        buoyant = cfg.fluid is not None and cfg.fluid.buoyancy
+        vol = 4.0 / 3.0 * math.pi * self.radius**3
+        self.weight = (self.density - (self.rho_f if buoyant else 0.0)) * vol * self.g  # W [N]
+        self.track_energy = sim.system.track_energy
         self.prev = self._measure(sim)
         self.impact = self.contact = self.rebound = None
         self.apex = None
@@ -83,13 +106,21 @@ class DropTestScenario:
             self.contact = self._crossing(0.0, now)
         elif self.impact is not None and self.rebound is None and h_prev < self.h0 <= h:
             self.rebound = self._crossing(self.h0, now)
+            self.done = self.g == 0.0  # no apex to wait for
         elif self.rebound is not None and self.prev[1] > 0.0 >= now[1]:
             self.apex = h_prev + (h - h_prev) * self.prev[1] / (self.prev[1] - now[1]) - self.h0
             self.done = True
-        elif (self.impact is not None and self.rebound is None and h < self.h0
-              and abs(now[1]) < STUCK_SPEED * self.impact and abs(now[1]) <= abs(self.prev[1])):
-            self.done = True  # came to rest inside the film: stuck
+        elif self.impact is not None and self.rebound is None and h < self.h0 and self._trapped(
+                sim, h, now[1]):
+            self.done = True  # stuck
         self.prev = now
+
+    def _trapped(self, sim, h, v) -> bool:
+        if self.weight > 0.0 and self.track_energy:
+            et, er = sim.state.particles.kinetic_energy()
+            energy = et + er + sim.diagnostics["elastic_energy"] + self.weight * h
+            return energy < self.weight * self.h0
+        return abs(v) < STUCK_SPEED * self.impact and abs(v) <= abs(self.prev[1])
 
     def _stokes(self, v):
         if self.mu is None or v is None:
@@ -98,19 +129,33 @@ class DropTestScenario:
 
     def summary(self) -> dict:
         impact = self.impact or 0.0
-        h1 = self.drop_height if self.drop_height is not None else impact**2 / (2.0 * self.g)
+        st = self._stokes(impact)
+        if self.drop_height is not None:
+            h1 = self.drop_height
+        else:  # launched: the free-fall equivalent height, undefined without gravity
+            h1 = impact**2 / (2.0 * self.g) if self.g > 0 else None
         rebound = self.rebound or 0.0
-        e_h = math.sqrt(max(self.apex, 0.0) / h1) if self.apex is not None and h1 > 0 else 0.0
+        if h1 is None:
+            e_h = None
+        else:
+            e_h = math.sqrt(max(self.apex, 0.0) / h1) if self.apex is not None and h1 > 0 else 0.0
         return {
             "impact_velocity": impact,
             "contact_velocity": self.contact or 0.0,
             "rebound_velocity": rebound,
             "restitution_velocity": rebound / impact if impact > 0 else 0.0,
             "restitution_height": e_h,
-            "stokes_number": self._stokes(impact),
-            "stokes_number_free_fall": self._stokes(math.sqrt(2.0 * self.g * h1)),
+            "stokes_number": st,
+            "stokes_number_free_fall": (self._stokes(math.sqrt(2.0 * self.g * h1))
+                                        if h1 is not None else None),
+            "stokes_number_legendre": st * (self.density + 0.5 * self.rho_f) / self.density,
             "stuck": self.impact is not None and self.rebound is None,
             "drop_height": h1,
             "shell_gap": self.h0,
             "rebound_height": self.apex if self.apex is not None else 0.0,
+            "contact_model": self.model,
+            "viscosity": self.mu if self.mu is not None else 0.0,
+            "dry_restitution": self.dry_restitution,
+            "film_log_width": self.log_width,
+            "critical_stokes_theory": critical_stokes(self.dry_restitution, self.log_width),
         }
