@@ -1,4 +1,4 @@
-"""Sweep files: expansion, validation, the local pool, resume and results.csv."""
+"""Sweep files: expansion, validation, a sweep on the local Dask cluster, resume and results.csv."""
 
 import json
 

@@ -6,9 +6,12 @@ import numpy as np
 
 from lubdem.config import LUBRICATION_MODELS, Config
 from lubdem.contact.lubrication import DEFAULT_SHELL_RATIO
-from lubdem.coupling import StillFluid
+from lubdem.coupling import GridFluid, StillFluid
+from lubdem.fluid import Boundaries, FluidSolver, FreeSlip, Grid, Inflow, NoSlip, Outflow, Periodic
 from lubdem.scenarios import drop_test
 from lubdem.materials import ContactSpec, Fluid, Material, build_tables
+from lubdem.health import largest_overlap
+from lubdem.neighbors import PairList
 from lubdem.placement import lattice_positions, random_positions
 from lubdem.simulation import Gravity, RunState, Simulation, System, automatic_time_step
 from lubdem.state import ParticleState
@@ -139,7 +142,9 @@ def build(cfg: Config) -> tuple[System, RunState]:
     providers = [Gravity(g)]
     flight_dt = cfg.run.flight_dt
     f = cfg.fluid
-    if f is not None and (f.buoyancy or f.drag or f.added_mass):
+    if f is not None and f.grid is not None:
+        providers.append(grid_fluid(cfg, g, dt, domain, particles))
+    elif f is not None and (f.buoyancy or f.drag or f.added_mass):
         still = StillFluid(f.density, f.viscosity, g, buoyancy=f.buoyancy, drag=f.drag,
                            added_mass=f.added_mass)
         particles.mass = still.with_added_mass(particles.mass, particles.radius)
@@ -153,7 +158,81 @@ def build(cfg: Config) -> tuple[System, RunState]:
                     flight_dt=flight_dt)
     state = RunState.initial(particles, skin, cfg.run.seed)
     state.rng_state = rng.bit_generator.state
+    check_initial_state(system, particles, cfg)
     return system, state
+
+
+_FACES = {"no_slip": NoSlip, "free_slip": FreeSlip, "inflow": Inflow, "outflow": Outflow,
+          "periodic": Periodic}
+
+
+def _face(bc):
+    if bc.kind in ("inflow", "no_slip") and bc.velocity is not None:
+        return _FACES[bc.kind](tuple(bc.velocity))
+    return _FACES[bc.kind]()
+
+
+def grid_fluid(cfg: Config, g: np.ndarray, dt: float, domain: Domain,
+               particles: ParticleState) -> GridFluid:
+    """The ``GridFluid`` provider of ``[fluid.grid]``: grid, faces, solver and coupling."""
+    f, gc = cfg.fluid, cfg.fluid.grid
+    dim = len(gc.cells)
+    depth = gc.depth
+    if dim == 2 and depth is None:
+        depth = float(2.0 * particles.radius.mean()) if particles.n else None
+        if depth is None:
+            raise ValueError("fluid.grid.depth: give the 2D slab depth [m] (no particles to "
+                             "take the mean diameter from)")
+    b = gc.boundaries
+    faces = {name: _face(getattr(b, name)) for name in ("x_lo", "x_hi", "y_lo", "y_hi")}
+    if dim == 3:
+        faces.update(z_lo=_face(b.z_lo), z_hi=_face(b.z_hi))
+    for a in range(dim):
+        lo_face, hi_face = (getattr(b, f"{'xyz'[a]}_{side}") for side in ("lo", "hi"))
+        grid_periodic = lo_face.kind == "periodic"
+        if grid_periodic != bool(domain.periodic[a]):
+            raise ValueError(f"fluid.grid.boundaries: axis {'xyz'[a]} is "
+                             f"{'periodic' if grid_periodic else 'not periodic'} for the "
+                             "fluid but not so in [domain]; make them agree")
+        if grid_periodic and (gc.lo[a] != domain.lo[a] or gc.hi[a] != domain.hi[a]):
+            raise ValueError(f"fluid.grid: the periodic axis {'xyz'[a]} must span the "
+                             "domain's period (same lo and hi)")
+    try:
+        grid = Grid(tuple(gc.lo), tuple(gc.hi), tuple(gc.cells),
+                    depth=depth if dim == 2 else None)
+        solver = FluidSolver(grid, Boundaries(**faces), viscosity=f.viscosity,
+                             density=f.density, gravity=tuple(g[:dim]),
+                             pressure_solver=gc.pressure_solver)
+        return GridFluid(solver, dt=dt, interval=gc.interval, drag=gc.closure,
+                         scheme=gc.scheme, kernel=gc.kernel, min_porosity=gc.min_porosity,
+                         two_way=gc.coupling == "two_way")
+    except ValueError as exc:
+        raise ValueError(f"fluid.grid: {exc}") from None
+
+
+def check_initial_state(system: System, p: ParticleState, cfg: Config) -> None:
+    """ValueError naming the particle if one starts outside the domain, or overlapping
+    another particle or a wall by more than ``run.initial_overlap`` of its radius."""
+    if cfg.domain is not None and p.n:
+        lo = np.array(cfg.domain.lo, float)
+        hi = np.array(cfg.domain.hi, float)
+        out = (p.x < lo) | (p.x > hi)
+        if out.any():
+            i, a = map(int, np.argwhere(out)[0])
+            raise ValueError(f"particles: particle {p.id[i]} starts at {p.x[i].tolist()}, "
+                             f"outside the domain along {'xyz'[a]} ([{lo[a]:g}, {hi[a]:g}] m)")
+    pairs = PairList.empty(p.dim, 0.0)
+    w = system.walls
+    pairs.build(p.x, p.radius, p.type, p.id, system.tables.gap_range, system.domain.lo_array(),
+                system.domain.lengths(), w.points_at(0.0), w.normal, w.type)
+    ratio, i, j = largest_overlap(p.x, p.radius, pairs.pairs, pairs.npairs, pairs.wall_pairs,
+                                  pairs.nwall, w.points_at(0.0), w.normal,
+                                  system.domain.lengths())
+    if ratio > cfg.run.initial_overlap:
+        other = f"particle {p.id[j]}" if j >= 0 else f"wall {w.names[-1 - j]!r}"
+        raise ValueError(f"particles: particle {p.id[i]} starts overlapping {other} by "
+                         f"{ratio:.3g} x its radius (run.initial_overlap = "
+                         f"{cfg.run.initial_overlap:g}); move or shrink the particles")
 
 
 def build_simulation(cfg: Config, observers=None) -> Simulation:

@@ -1,7 +1,10 @@
-"""Command line: ``lubdem run CONFIG.toml --out DIR``, ``lubdem sweep SWEEP.toml --out DIR``,
+"""Command line: ``lubdem run CONFIG.toml --out DIR`` (or ``--restart DIR``),
+``lubdem sweep SWEEP.toml --out DIR``,
 ``lubdem plot restitution SWEEP_DIR``, ``lubdem snapshot DIR --out PNG``.
 
-Configuration errors print one line and exit with status 2 (no traceback).
+Configuration errors print one line and exit with status 2 (no traceback); a run stopped
+because it broke down exits with 3, one interrupted by Ctrl-C with 130 (both after writing a
+checkpoint).
 """
 
 from __future__ import annotations
@@ -13,29 +16,49 @@ from pathlib import Path
 
 def _run(args) -> int:
     from lubdem.config import ConfigError, load_config
+    from lubdem.health import BlowUp
+    from lubdem.runner import Interrupted, restart_run, run_config
 
+    if (args.restart is None) == (args.config is None):
+        print("lubdem: error: give CONFIG --out DIR, or --restart DIR", file=sys.stderr)
+        return 2
+    if args.config is not None and args.out is None:
+        print("lubdem: error: --out DIR is required with a CONFIG", file=sys.stderr)
+        return 2
+    out = args.restart or args.out
     try:
-        cfg, text = load_config(args.config)
-        if args.threads is not None:
-            cfg.run.threads = args.threads
-        from lubdem.runner import run_config
-
-        summary = run_config(cfg, args.out, config_text=text, progress=not args.quiet)
+        if args.restart is not None:
+            if args.threads is not None:
+                print("lubdem: error: --threads cannot change on --restart (results would "
+                      "no longer match the uninterrupted run)", file=sys.stderr)
+                return 2
+            summary = restart_run(args.restart, progress=not args.quiet)
+        else:
+            cfg, text = load_config(args.config)
+            if args.threads is not None:
+                cfg.run.threads = args.threads
+            summary = run_config(cfg, args.out, config_text=text, progress=not args.quiet)
     except ConfigError as exc:
         print(f"lubdem: config error: {exc}", file=sys.stderr)
         return 2
-    except ValueError as exc:  # set-up problems found while building the run
+    except (ValueError, FileNotFoundError) as exc:  # set-up problems, missing checkpoint
         print(f"lubdem: error: {exc}", file=sys.stderr)
         return 2
+    except BlowUp as exc:
+        print(f"lubdem: run stopped: {exc}", file=sys.stderr)
+        return 3
+    except Interrupted as exc:
+        print(f"lubdem: {exc}", file=sys.stderr)
+        return 130
     if not args.quiet:
-        print(f"wrote {Path(args.out) / 'summary.json'} ({summary['steps']} steps, "
+        print(f"wrote {Path(out) / 'summary.json'} ({summary['steps']} steps, "
               f"{summary['wall_time']:.1f} s)")
     return 0
 
 
 def _sweep(args) -> int:
     from lubdem.config import ConfigError
-    from lubdem.sweep import load_sweep, run_sweep_local
+    from lubdem.sweep import ClusterError, load_sweep, run_sweep
 
     try:
         sweep, points = load_sweep(args.sweep)
@@ -43,10 +66,15 @@ def _sweep(args) -> int:
         print(f"lubdem: sweep error: {exc}", file=sys.stderr)
         return 2
     if not args.quiet:
+        where = f"scheduler {args.scheduler}" if args.scheduler else "a local Dask cluster"
         print(f"{len(points)} points ({' x '.join(f'{len(v)} {k}' for k, v in sweep.axes)}, "
-              f"{sweep.combine}) into {args.out}")
-    rows = run_sweep_local(sweep, points, args.out, workers=args.workers,
-                           progress=not args.quiet)
+              f"{sweep.combine}) into {args.out}, on {where}")
+    try:
+        rows = run_sweep(sweep, points, args.out, scheduler=args.scheduler,
+                         workers=args.workers, progress=not args.quiet)
+    except ClusterError as exc:
+        print(f"lubdem: error: {exc}", file=sys.stderr)
+        return 2
     failed = [r for r in rows if r["status"] != "ok"]
     for r in failed:
         print(f"lubdem: point {r['point']} failed: {r['error']}", file=sys.stderr)
@@ -99,16 +127,22 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="lubdem", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="store_true", help="print the version and exit")
     sub = parser.add_subparsers(dest="command")
-    run = sub.add_parser("run", help="run one simulation from a TOML config")
-    run.add_argument("config", help="TOML config file")
-    run.add_argument("--out", required=True, help="run directory to write")
+    run = sub.add_parser("run", help="run one simulation from a TOML config, or continue one")
+    run.add_argument("config", nargs="?", help="TOML config file")
+    run.add_argument("--out", help="run directory to write")
+    run.add_argument("--restart", metavar="DIR", help="continue the run in DIR from its "
+                     "checkpoint (instead of CONFIG --out DIR)")
     run.add_argument("--threads", type=_positive_int, default=None, help="override run.threads")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     sw = sub.add_parser("sweep", help="run a parameter sweep (base config + values to vary)")
     sw.add_argument("sweep", help="sweep file (TOML; see docs/sweeps.md)")
     sw.add_argument("--out", required=True, help="sweep directory to write (re-use to resume)")
     sw.add_argument("--workers", type=_positive_int, default=None,
-                    help="parallel runs (default: the number of cores)")
+                    help="worker processes of the local Dask cluster (default: the number "
+                    "of cores)")
+    sw.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="run on this Dask scheduler (e.g. tcp://host:8786) and its workers "
+                    "instead of a local cluster; DIR must be on a file system they share")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     plot = sub.add_parser("plot", help="figures from results (restitution: the paper's Figs. 4-5)")
     plot.add_argument("kind", choices=["restitution"], help="which figures")

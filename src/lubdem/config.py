@@ -24,7 +24,7 @@ class ConfigError(ValueError):
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
 
 
 # -- run control -------------------------------------------------------------------------------
@@ -45,6 +45,13 @@ class RunConfig(_Strict):
     #: time step [s] while no particle has a neighbour or wall within its neighbour range
     #: (dilute free flight, e.g. the drop test's fall); default: dt throughout
     flight_dt: PosFloat | None = None
+    #: simulated time between checkpoints [s] (DIR/checkpoint.h5); default duration / 10
+    checkpoint_interval: PosFloat | None = None
+    #: stop the run when a contact overlaps more than this fraction of the smaller radius
+    max_overlap: Annotated[float, Field(gt=0, le=1)] = 0.25
+    #: largest overlap allowed between particles (or with a wall) at the start, as a
+    #: fraction of the smaller radius
+    initial_overlap: Annotated[float, Field(ge=0, le=1)] = 0.01
 
 
 class DomainConfig(_Strict):
@@ -73,16 +80,85 @@ class MaterialConfig(_Strict):
     lubrication_shell: Annotated[float, Field(ge=0)] | None = None
 
 
+class FaceConfig(_Strict):
+    """One face of the fluid grid (``lubdem.fluid.boundary``)."""
+
+    kind: Literal["no_slip", "free_slip", "inflow", "outflow", "periodic"]
+    #: no_slip: tangential wall velocity (default at rest); inflow: the inflow velocity [m/s]
+    velocity: Vec | None = None
+
+    @model_validator(mode="after")
+    def _velocity(self):
+        if self.kind == "inflow" and self.velocity is None:
+            raise ValueError("an inflow face needs its velocity [m/s]")
+        if self.kind not in ("inflow", "no_slip") and self.velocity is not None:
+            raise ValueError(f"a '{self.kind}' face takes no velocity")
+        return self
+
+
+class BoundariesConfig(_Strict):
+    x_lo: FaceConfig
+    x_hi: FaceConfig
+    y_lo: FaceConfig
+    y_hi: FaceConfig
+    z_lo: FaceConfig | None = None  # 3D only
+    z_hi: FaceConfig | None = None
+
+
+class FluidGridConfig(_Strict):
+    """Volume-averaged Navier-Stokes on a fixed grid, coupled with the particles
+    (``lubdem.fluid``, ``lubdem.coupling.GridFluid``; paper Eqs. 9-18)."""
+
+    lo: Vec  # grid corner [m]
+    hi: Vec  # [m]
+    cells: Annotated[list[Annotated[int, Field(ge=1, le=4096)]], Field(min_length=2,
+                                                                       max_length=3)]
+    depth: PosFloat | None = None  # 2D: slab depth [m]; default the mean particle diameter
+    boundaries: BoundariesConfig
+    interval: Annotated[int, Field(ge=1)] = 10  # DEM steps per fluid step
+    coupling: Literal["two_way", "one_way"] = "two_way"
+    scheme: Literal["cell_mean", "interpolated"] = "cell_mean"  # the paper's: cell_mean
+    closure: Literal["ergun_wen_yu", "di_felice"] = "ergun_wen_yu"  # drag law
+    kernel: Literal["overlap", "hat"] = "overlap"  # how particle volume is spread on cells
+    min_porosity: Annotated[float, Field(gt=0, lt=1)] = 0.3  # lower clamp of the porosity
+    pressure_solver: Literal["direct", "cg"] = "direct"
+
+    @model_validator(mode="after")
+    def _shape(self):
+        if not len(self.lo) == len(self.hi) == len(self.cells):
+            raise ValueError("lo, hi and cells must have one entry per axis")
+        if any(h <= l for l, h in zip(self.lo, self.hi)):
+            raise ValueError(f"hi must exceed lo on every axis (lo={self.lo}, hi={self.hi})")
+        if len(self.cells) == 3 and (self.boundaries.z_lo is None or self.boundaries.z_hi is None):
+            raise ValueError("a 3D grid needs boundaries.z_lo and z_hi")
+        if len(self.cells) == 2 and (self.boundaries.z_lo or self.boundaries.z_hi):
+            raise ValueError("a 2D grid takes no z faces")
+        if len(self.cells) == 3 and self.depth is not None:
+            raise ValueError("depth is for 2D grids (the slab's thickness)")
+        return self
+
+
 class FluidConfig(_Strict):
     """The fluid the particles are immersed in: the one source of mu and rho_f."""
 
     viscosity: PosFloat  # dynamic viscosity mu [Pa s]
     density: PosFloat  # [kg/m^3]
-    buoyancy: bool = True  # buoyant force -rho_f V g on every particle
-    drag: bool = True  # Schiller-Naumann drag of the fluid at rest
+    buoyancy: bool = True  # buoyant force -rho_f V g on every particle (without a grid)
+    drag: bool = True  # Schiller-Naumann drag of the fluid at rest (without a grid)
     #: added-mass coefficient C_a [-] (0.5 for a sphere): the particle accelerates C_a rho_f V
     #: of fluid with it. 0: off, as in the paper's drop test.
     added_mass: Annotated[float, Field(ge=0, le=10)] = 0.0
+    #: a fluid grid: buoyancy (through the pressure) and drag then come from the coupling
+    grid: FluidGridConfig | None = None
+
+    @model_validator(mode="after")
+    def _grid(self):
+        if self.grid is not None and self.added_mass:
+            raise ValueError("added_mass is for the fluid at rest; a [fluid.grid] run has none")
+        if self.grid is not None and not (self.buoyancy and self.drag):
+            raise ValueError("buoyancy and drag come from the grid coupling under "
+                             "[fluid.grid]; leave fluid.buoyancy and fluid.drag out")
+        return self
 
 
 # -- contact models ----------------------------------------------------------------------------
@@ -164,7 +240,7 @@ class ParticleGroupConfig(_Strict):
     layout: Literal["list", "lattice", "random"]
     radius: PosFloat | None = None  # [m]
     radius_range: Annotated[list[PosFloat], Field(min_length=2, max_length=2)] | None = None
-    count: Annotated[int, Field(ge=1)] | None = None  # lattice / random
+    count: Annotated[int, Field(ge=1, le=100_000_000)] | None = None  # lattice / random
     region_lo: Vec | None = None  # [m] lattice / random
     region_hi: Vec | None = None
     spacing_factor: Annotated[float, Field(ge=1)] = 1.05  # lattice pitch / largest diameter
@@ -191,7 +267,7 @@ class ParticleGroupConfig(_Strict):
 
 
 class ScenarioConfig(_Strict):
-    kind: Literal["granular", "collision"] = "granular"
+    kind: Literal["granular", "collision", "settling"] = "granular"
 
 
 class DropTestConfig(_Strict):
@@ -282,6 +358,13 @@ class Config(_Strict):
                     raise ValueError(f"materials: '{mat.name}' needs lubrication_shell > 0 [m] "
                                      f"for contact model '{lubricated[0]}' (or leave it out "
                                      "for the default, 0.1 x radius)")
+        if self.fluid is not None and self.fluid.grid is not None:
+            grid = self.fluid.grid
+            if len(grid.cells) != dim:
+                raise ValueError(f"fluid.grid has {len(grid.cells)} axes; run.dim = {dim}")
+            if self.run.flight_dt is not None:
+                raise ValueError("run.flight_dt needs a constant time step; a [fluid.grid] "
+                                 "run has one: leave run.flight_dt out")
         for where, vec in _vectors(self):
             if len(vec) != dim:
                 raise ValueError(f"{where} has {len(vec)} components; run.dim = {dim} needs {dim}")
@@ -291,6 +374,10 @@ class Config(_Strict):
 def _vectors(cfg: Config):
     if cfg.run.gravity is not None:
         yield "run.gravity", cfg.run.gravity
+    if cfg.fluid is not None and cfg.fluid.grid is not None:
+        for face, bc in cfg.fluid.grid.boundaries:
+            if bc is not None and bc.velocity is not None:
+                yield f"fluid.grid.boundaries.{face}.velocity", bc.velocity
     if cfg.domain:
         yield "domain.lo", cfg.domain.lo
         yield "domain.hi", cfg.domain.hi
@@ -335,6 +422,12 @@ def load_config(path: str | Path) -> tuple[Config, str]:
 
 
 def _one_line(exc: ValidationError, data: dict) -> str:
+    """The first (root-cause) error as one printable line."""
+    text = _first_error(exc, data)
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def _first_error(exc: ValidationError, data: dict) -> str:
     errors = exc.errors(include_url=False)
     # A misspelt key also shows up as a missing one: report the unknown key, the root cause.
     err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])

@@ -25,6 +25,18 @@ from numba import njit
 from lubdem.contact import HIST_SIZE
 
 
+@njit(cache=True, inline="always")
+def squared_distance(x, i, j, box_len):
+    """|x_j - x_i|^2 [m^2], nearest image along periodic axes (box_len > 0)."""
+    d2 = 0.0
+    for a in range(x.shape[1]):
+        dx = x[j, a] - x[i, a]
+        if box_len[a] > 0.0:
+            dx -= box_len[a] * np.rint(dx / box_len[a])
+        d2 += dx * dx
+    return d2
+
+
 @njit(cache=True)
 def _cell_coords(x, lo, cell_size, ncell, box_len):
     n, dim = x.shape
@@ -104,12 +116,7 @@ def build_pair_list(x, radius, ptype, ids, gap_range, skin, lo, cell_size, ncell
                         j = members[m]
                         if j <= i:
                             continue
-                        d2 = 0.0
-                        for a in range(dim):
-                            dx = x[j, a] - x[i, a]
-                            if box_len[a] > 0.0:
-                                dx -= box_len[a] * np.rint(dx / box_len[a])
-                            d2 += dx * dx
+                        d2 = squared_distance(x, i, j, box_len)
                         cut = radius[i] + radius[j] + gap_range[ptype[i], ptype[j]] + skin
                         if d2 < cut * cut:
                             buf[nb] = j
@@ -193,7 +200,8 @@ def cell_grid(x: np.ndarray, cutoff: float, lo_domain: np.ndarray, box_len: np.n
             lo[a], extent[a] = lo_domain[a], box_len[a]
         elif n:
             lo[a], extent[a] = x[:, a].min(), max(x[:, a].max() - x[:, a].min(), cutoff)
-        ncell[a] = max(1, int(extent[a] // cutoff))
+        # capped before the conversion: a far-flung particle must not overflow the count
+        ncell[a] = max(1, int(min(extent[a] // cutoff, max(27, 2 * n))))
     while ncell.prod() > max(27, 2 * n):
         ncell = np.maximum(1, ncell // 2)
     return lo, extent / ncell, ncell

@@ -4,8 +4,13 @@ Layout of ``DIR``:
     run.h5          time series (/series), particle frames (/frames), the full config text,
                     lubdem version and random seed (flushed after every write)
     summary.json    the scenario's scalar results (written atomically at the end)
+    checkpoint.h5   the whole run state every run.checkpoint_interval, written atomically;
+                    ``lubdem run --restart DIR`` continues from it (``io/checkpoint.py``)
+    blowup_checkpoint.h5  the state where a broken run was stopped (``health.py``)
     particles.pvd   ParaView time index of vtk/particles_NNNNNN.vtp (position, velocity,
                     radius, force, id, ...)
+    fluid.pvd       with a fluid grid: index of vtk/fluid_NNNNNN.vtr (cell velocity,
+                    pressure, porosity, drag_force), written with each particle frame
 """
 
 from __future__ import annotations
@@ -13,17 +18,22 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import time
+import tomllib
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from lubdem import __version__, scenarios
+from lubdem import __version__, health, scenarios
 from lubdem.analysis.energy import energy_row
 from lubdem.builder import build
-from lubdem.config import Config
-from lubdem.io import PvdIndex, RunFile, write_particles_vtp
-from lubdem.simulation import Simulation
+from lubdem.config import Config, ConfigError, parse_config
+from lubdem.coupling import GridFluid
+from lubdem.io import PvdIndex, RunFile, write_grid_vtr, write_particles_vtp
+from lubdem.io.checkpoint import read_checkpoint, write_checkpoint
+from lubdem.simulation import RunState, Simulation
 
 
 def particle_fields(p) -> dict[str, np.ndarray]:
@@ -52,76 +62,279 @@ class _Every:
         return True
 
 
-def run_config(cfg: Config, out_dir: str | Path, *, config_text: str = "",
-               progress: bool = False) -> dict:
-    """Build, run and write ``cfg`` into ``out_dir``; returns the summary dict."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    system, state = build(cfg)
-    sim = Simulation(system, state)
-    scenario = scenarios.get(cfg.scenario.kind)(sim, cfg)
-    sim.observers.append(scenario.observe)
-    t_end = state.time + cfg.run.duration
-    frame_every = _Every(cfg.run.output_interval or cfg.run.duration / 50, state.time)
-    series_every = _Every(cfg.run.series_interval or cfg.run.output_interval
-                          or cfg.run.duration / 50, state.time)
-    pvd = PvdIndex(out / "particles.pvd") if cfg.run.vtk else None
-    if pvd:
-        (out / "vtk").mkdir(exist_ok=True)
+class Interrupted(RuntimeError):
+    """The run was stopped by Ctrl-C (SIGINT) after writing a checkpoint."""
 
-    def write_frame(rf: RunFile):
+
+class _Stop:
+    """Turns SIGINT into a flag checked between steps, so a checkpoint is never taken of a
+    half-finished step. Outside the main thread (a sweep worker) it leaves signals alone."""
+
+    def __init__(self):
+        self.requested = False
+        self._old = None
+
+    def __enter__(self):
+        try:
+            self._old = signal.signal(signal.SIGINT, self._handle)
+        except ValueError:  # not the main thread
+            self._old = None
+        return self
+
+    def _handle(self, signum, frame):
+        self.requested = True
+
+    def __exit__(self, *exc):
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+
+
+CHECKPOINT = "checkpoint.h5"
+BLOWUP_CHECKPOINT = "blowup_checkpoint.h5"
+
+
+def grid_fluid(system) -> GridFluid | None:
+    """The run's fluid-grid coupling, if it has one."""
+    return next((p for p in system.providers if isinstance(p, GridFluid)), None)
+
+
+def _fluid_grid_attrs(fluid: GridFluid) -> dict:
+    g = fluid.grid
+    return {"lo": np.array(g.lo), "hi": np.array(g.hi), "shape": np.array(g.shape),
+            "depth": g.depth if g.depth is not None else np.nan}
+
+
+def _grid_nodes(fluid: GridFluid) -> list[np.ndarray]:
+    g = fluid.grid
+    nodes = [np.linspace(lo, hi, n + 1) for lo, hi, n in zip(g.lo, g.hi, g.shape)]
+    if g.dim == 2:
+        nodes.append(np.array([0.0, g.depth]))
+    return nodes
+
+
+@dataclass
+class _Outputs:
+    """The run directory's writers and their schedules."""
+
+    out: Path
+    rf: RunFile
+    pvd: PvdIndex | None
+    frame_every: _Every
+    series_every: _Every
+    checkpoint_every: _Every
+    fluid: GridFluid | None = None
+    fluid_pvd: PvdIndex | None = None
+
+    def write_frame(self, state) -> None:
         fields = particle_fields(state.particles)
-        k = rf.write_frame(state.time, fields)
-        if pvd:
+        cells = self.fluid.fields() if self.fluid is not None and self.fluid.state else None
+        k = self.rf.write_frame(state.time, fields, fluid=cells,
+                                fluid_grid=_fluid_grid_attrs(self.fluid) if cells else None)
+        if self.pvd:
             name = Path("vtk") / f"particles_{k:06d}.vtp"
-            write_particles_vtp(out / name, state.particles.x,
+            write_particles_vtp(self.out / name, state.particles.x,
                                 {key: val for key, val in fields.items() if key != "position"})
-            pvd.add(state.time, name)
+            self.pvd.add(state.time, name)
+            if cells is not None and self.fluid_pvd is not None:
+                name = Path("vtk") / f"fluid_{k:06d}.vtr"
+                write_grid_vtr(self.out / name, _grid_nodes(self.fluid), cells)
+                self.fluid_pvd.add(state.time, name)
 
-    t0 = time.perf_counter()
-    bar = None
-    with RunFile.create(out / "run.h5", config_text=config_text, version=__version__,
-                        seed=cfg.run.seed, attrs={"dt": system.dt, "dim": system.dim}) as rf:
-        rf.append_series(**energy_row(sim))
-        write_frame(rf)
+
+def _confined_axes(cfg: Config, dim: int) -> np.ndarray | None:
+    d = cfg.domain
+    if d is None or not d.walls:
+        return None
+    periodic = d.periodic or [False] * dim
+    return ~np.array(periodic[:dim], bool)
+
+
+class _Run:
+    """One run in progress: simulation, scenario, outputs; checkpoints all of it."""
+
+    def __init__(self, cfg, config_text, sim, scenario, outputs, t_end, wall_before=0.0):
+        self.cfg, self.config_text = cfg, config_text
+        self.sim, self.scenario, self.outputs = sim, scenario, outputs
+        self.t_end = t_end
+        self.wall_before = wall_before
+        self.confined = _confined_axes(cfg, sim.system.dim)
+        self.t0 = time.perf_counter()
+
+    def wall_time(self) -> float:
+        return self.wall_before + time.perf_counter() - self.t0
+
+    def check(self) -> None:
+        health.check(self.sim, self.cfg.run.max_overlap, self.confined)
+
+    def checkpoint(self, name: str = CHECKPOINT) -> Path:
+        o, sim = self.outputs, self.sim
+        o.rf.flush()
+        meta = {
+            "t_end": self.t_end,
+            "series_rows": o.rf.series_rows,
+            "frames": o.rf.frames,
+            "next_frame": o.frame_every.next,
+            "next_series": o.series_every.next,
+            "next_checkpoint": o.checkpoint_every.next,
+            "pvd": o.pvd.entries if o.pvd else None,
+            "fluid_pvd": o.fluid_pvd.entries if o.fluid_pvd else None,
+            "scenario": self.scenario.state_dict(),
+            "diagnostics": sim.diagnostics,
+            "wall_time": self.wall_time(),
+            "threads": sim.system.threads,
+        }
+        arrays = sim.state.to_dict()
+        if o.fluid is not None:
+            arrays.update({f"coupling/{k}": v for k, v in o.fluid.to_dict().items()})
+        return write_checkpoint(o.out / name, arrays, meta,
+                                config_text=self.config_text, version=__version__)
+
+    def execute(self, progress: bool) -> dict:
+        sim, o, state = self.sim, self.outputs, self.sim.state
+        system = sim.system
+        bar = None
         if progress:
             from tqdm import tqdm
 
-            bar = tqdm(total=cfg.run.duration, unit="s", mininterval=0.5, smoothing=0.1,
+            bar = tqdm(total=self.cfg.run.duration, initial=self.cfg.run.duration -
+                       (self.t_end - state.time), unit="s", mininterval=0.5, smoothing=0.1,
                        bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s simulated "
                                   "[{elapsed}<{remaining}]")
         shown = state.time
         try:
-            while state.time < t_end - 0.5 * system.dt:
-                sim.step()
-                if series_every(state.time):
-                    rf.append_series(**energy_row(sim))
-                if frame_every(state.time):
-                    write_frame(rf)
-                if bar is not None and state.step % 200 == 0:
-                    bar.update(state.time - shown)
-                    shown = state.time
-                if getattr(scenario, "done", False):
-                    rf.append_series(**energy_row(sim))
-                    write_frame(rf)
-                    break
+            with _Stop() as stop:
+                while state.time < self.t_end - 0.5 * system.dt:
+                    sim.step()
+                    done = getattr(self.scenario, "done", False)
+                    if state.step % health.CHECK_STEPS == 0:
+                        self.check()
+                    if o.series_every(state.time) or done:
+                        o.rf.append_series(**energy_row(sim))
+                    if o.frame_every(state.time) or done:
+                        self.check()
+                        o.write_frame(state)
+                    if bar is not None and state.step % 200 == 0:
+                        bar.update(state.time - shown)
+                        shown = state.time
+                    if done:
+                        break
+                    if o.checkpoint_every(state.time):
+                        self.check()
+                        self.checkpoint()
+                    if stop.requested:
+                        self.check()
+                        path = self.checkpoint()
+                        raise Interrupted(f"interrupted at step {state.step} (t = "
+                                          f"{state.time:.6g} s); checkpoint {path}: continue "
+                                          f"with `lubdem run --restart {o.out}`")
+        except health.BlowUp as exc:
+            o.rf.flush()
+            path = self.checkpoint(BLOWUP_CHECKPOINT)
+            good = o.out / CHECKPOINT
+            last = f"; last good checkpoint: {good}" if good.is_file() else ""
+            raise health.BlowUp(f"{exc}. State at the stop: {path}{last}") from None
         finally:
             if bar is not None:
                 bar.close()
-        wall = time.perf_counter() - t0
+            o.rf.flush()
         summary = {
-            "scenario": cfg.scenario.kind,
+            "scenario": self.cfg.scenario.kind,
             "lubdem_version": __version__,
-            "seed": cfg.run.seed,
+            "seed": self.cfg.run.seed,
             "dim": system.dim,
             "dt": system.dt,
             "flight_dt": system.flight_dt or system.dt,
             "steps": state.step,
             "simulated_time": state.time,
-            "wall_time": wall,
+            "wall_time": self.wall_time(),
             "neighbor_builds": state.pairs.builds,
-            **scenario.summary(),
+            **self.scenario.summary(),
         }
-        rf.write_summary(summary)
-    write_json_atomic(out / "summary.json", summary)
-    return summary
+        if o.fluid is not None and o.fluid.info is not None:
+            info = o.fluid.info
+            summary.update(fluid_exchanges=o.fluid.exchanges,
+                           fluid_clamped_cells=int(info.clamped_cells),
+                           fluid_min_raw_porosity=float(info.min_raw_porosity),
+                           fluid_continuity_residual=float(info.fluid.continuity_residual))
+        o.rf.write_summary(summary)
+        write_json_atomic(o.out / "summary.json", summary)
+        return summary
+
+
+def _schedules(cfg: Config, t_start: float):
+    duration = cfg.run.duration
+    frame = cfg.run.output_interval or duration / 50
+    series = cfg.run.series_interval or cfg.run.output_interval or duration / 50
+    checkpoint = cfg.run.checkpoint_interval or duration / 10
+    return _Every(frame, t_start), _Every(series, t_start), _Every(checkpoint, t_start)
+
+
+def run_config(cfg: Config, out_dir: str | Path, *, config_text: str = "",
+               progress: bool = False) -> dict:
+    """Build, run and write ``cfg`` into ``out_dir``; returns the summary dict.
+
+    Raises ValueError for a set-up that cannot run (nothing is written then),
+    ``health.BlowUp`` when the run breaks down and ``Interrupted`` on Ctrl-C (both after a
+    checkpoint)."""
+    system, state = build(cfg)
+    sim = Simulation(system, state)
+    scenario = scenarios.get(cfg.scenario.kind)(sim, cfg)
+    sim.observers.append(scenario.observe)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in (CHECKPOINT, BLOWUP_CHECKPOINT, "summary.json"):
+        (out / stale).unlink(missing_ok=True)
+    pvd = PvdIndex(out / "particles.pvd") if cfg.run.vtk else None
+    if pvd:
+        (out / "vtk").mkdir(exist_ok=True)
+    rf = RunFile.create(out / "run.h5", config_text=config_text, version=__version__,
+                        seed=cfg.run.seed, attrs={"dt": system.dt, "dim": system.dim})
+    fluid = grid_fluid(system)
+    fluid_pvd = PvdIndex(out / "fluid.pvd") if pvd and fluid else None
+    outputs = _Outputs(out, rf, pvd, *_schedules(cfg, state.time), fluid, fluid_pvd)
+    run = _Run(cfg, config_text, sim, scenario, outputs, state.time + cfg.run.duration)
+    run.check()
+    rf.append_series(**energy_row(sim))
+    outputs.write_frame(state)
+    return run.execute(progress)
+
+
+def restart_run(out_dir: str | Path, *, progress: bool = False) -> dict:
+    """Continue the run in ``out_dir`` from its checkpoint, to the end its config asks for.
+    On the same machine and thread count the result is bitwise the uninterrupted run's."""
+    out = Path(out_dir)
+    arrays, meta, config_text = read_checkpoint(out / CHECKPOINT)
+    try:
+        data = tomllib.loads(config_text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{out / CHECKPOINT}: its config is not valid TOML: {exc}") from None
+    cfg = parse_config(data)
+    system, _ = build(cfg)
+    state = RunState.from_dict({k: v for k, v in arrays.items()
+                                if not k.startswith("coupling/")})
+    fluid = grid_fluid(system)
+    if fluid is not None:
+        fluid.from_dict({k.split("/", 1)[1]: v for k, v in arrays.items()
+                         if k.startswith("coupling/")})
+    sim = Simulation(system, state)
+    sim.diagnostics.update(meta["diagnostics"])
+    scenario = scenarios.get(cfg.scenario.kind)(sim, cfg)
+    scenario.load_state_dict(meta["scenario"])
+    sim.observers.append(scenario.observe)
+    rf = RunFile(out / "run.h5")
+    rf.truncate(meta["series_rows"], meta["frames"])
+    pvd = None
+    if meta["pvd"] is not None:
+        pvd = PvdIndex(out / "particles.pvd")
+        pvd.entries = [tuple(e) for e in meta["pvd"]]
+    fluid_pvd = None
+    if meta.get("fluid_pvd") is not None:
+        fluid_pvd = PvdIndex(out / "fluid.pvd")
+        fluid_pvd.entries = [tuple(e) for e in meta["fluid_pvd"]]
+    schedules = _schedules(cfg, 0.0)
+    for every, key in zip(schedules, ("next_frame", "next_series", "next_checkpoint")):
+        every.next = meta[key]
+    (out / BLOWUP_CHECKPOINT).unlink(missing_ok=True)
+    outputs = _Outputs(out, rf, pvd, *schedules, fluid, fluid_pvd)
+    run = _Run(cfg, config_text, sim, scenario, outputs, meta["t_end"], meta["wall_time"])
+    return run.execute(progress)

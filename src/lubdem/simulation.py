@@ -15,6 +15,7 @@ from typing import Callable, Protocol
 import numba
 import numpy as np
 
+from lubdem import health
 from lubdem.forces import DIAG_NAMES, NDIAG, add_chunks_and_kick, chunk_bounds, contact_forces
 from lubdem.integrate import add_acceleration, advance
 from lubdem.materials import ContactTables, collision_time
@@ -195,6 +196,7 @@ class Simulation:
 
     def _rebuild(self, old_ids=None):
         p, w = self.state.particles, self.system.walls
+        health.check_finite(self)  # a NaN must not reach the cell binning
         self.state.pairs.build(p.x, p.radius, p.type, p.id, self.system.tables.gap_range,
                                self._lo, self._box_len, w.points_at(self.state.time), w.normal,
                                w.type, old_ids=old_ids)

@@ -7,44 +7,72 @@ Layout::
     /series/<name>   resizable 1-D float64, one row per append_series call
     /frames/NNNNNN   group per frame (attr ``time`` [s]), one dataset per field
     /frame_times     resizable 1-D float64, time [s] of each frame
+    /fluid           with a fluid grid: attrs lo, hi, shape, depth; /fluid/frames/NNNNNN
+                     cell fields (velocity, pressure, porosity, drag_force) of frame NNNNNN
     /summary     group whose attributes hold scalar results
 
-The file is flushed after every append, so it stays readable up to the last
-flush if the run crashes.
+The file is open only while it is written (``RunFile``), so it stays readable up to its last
+write if the run crashes.
 """
 
 from __future__ import annotations
 
 import os
+import time
 from datetime import datetime, timezone
 from typing import Any, Mapping
 
 import h5py
 import numpy as np
 
-__all__ = ["RunFile", "read_series", "read_frame", "frame_count", "read_config_text"]
+__all__ = ["RunFile", "read_series", "read_frame", "read_fluid_frame", "frame_count",
+           "read_config_text"]
 
 _SCALAR_TYPES = (bool, int, float, str, np.bool_, np.integer, np.floating)
 
 
-def _append(group: h5py.Group, name: str, value: float) -> None:
-    """Append ``value`` to the resizable float64 dataset ``group[name]`` (created if absent)."""
+def _extend(group: h5py.Group, name: str, values: list[float]) -> None:
+    """Append ``values`` to the resizable float64 dataset ``group[name]`` (created if absent)."""
     if name not in group:
         group.create_dataset(name, shape=(0,), maxshape=(None,), chunks=(1024,), dtype="f8")
     ds = group[name]
-    ds.resize((ds.shape[0] + 1,))
-    ds[-1] = value
+    n = ds.shape[0]
+    ds.resize((n + len(values),))
+    ds[n:] = values
+
+
+def _frame_group(frames: h5py.Group, k: int, time: float, fields) -> None:
+    if f"{k:06d}" in frames:  # left over from an interrupted write
+        del frames[f"{k:06d}"]
+    group = frames.create_group(f"{k:06d}")
+    group.attrs["time"] = float(time)
+    for name, arr in fields.items():
+        group.create_dataset(name, data=np.ascontiguousarray(arr))
 
 
 class RunFile:
-    """Writer for ``run.h5``; use :meth:`create` for a new file. Context manager."""
+    """Writer for ``run.h5``; use :meth:`create` for a new file. Context manager.
 
-    def __init__(self, path: str | os.PathLike, mode: str = "r+") -> None:
-        """Open an existing run file (``mode`` as in :class:`h5py.File`)."""
+    The file is open only while it is being written: every write opens it, writes and closes
+    it, so after a crash it is complete and readable up to its last write. Series rows are
+    buffered and written with the next frame or summary, after ``FLUSH_SECONDS`` of wall
+    time, on :meth:`flush` and on :meth:`close`.
+    """
+
+    #: Longest wall time [s] a series row waits in memory before it is written.
+    FLUSH_SECONDS = 5.0
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        """Open an existing run file for appending."""
         self.path = os.fspath(path)
-        self._f = h5py.File(self.path, mode)
-        series = self._f.get("series")
-        self._series_names = frozenset(series.keys()) if series is not None and len(series) else None
+        with h5py.File(self.path, "r") as f:
+            series = f.get("series")
+            names = frozenset(series.keys()) if series is not None and len(series) else None
+            self._rows_written = len(next(iter(series.values()))) if names else 0
+            self._frames = len(f["frame_times"]) if "frame_times" in f else 0
+        self._series_names = names
+        self._rows: list[dict[str, float]] = []
+        self._last_flush = time.monotonic()
 
     @classmethod
     def create(
@@ -57,16 +85,38 @@ class RunFile:
         attrs: Mapping[str, Any] | None = None,
     ) -> "RunFile":
         """Create (truncate) ``path`` with root attributes and the ``/config`` text."""
-        rf = cls(path, mode="w")
-        f = rf._f
-        f.attrs["lubdem_version"] = str(version)
-        f.attrs["seed"] = int(seed)
-        f.attrs["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
-        for key, val in (attrs or {}).items():
-            f.attrs[key] = val
-        f.create_dataset("config", data=config_text, dtype=h5py.string_dtype("utf-8"))
-        rf.flush()
-        return rf
+        with h5py.File(path, "w") as f:
+            f.attrs["lubdem_version"] = str(version)
+            f.attrs["seed"] = int(seed)
+            f.attrs["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
+            for key, val in (attrs or {}).items():
+                f.attrs[key] = val
+            f.create_dataset("config", data=config_text, dtype=h5py.string_dtype("utf-8"))
+        return cls(path)
+
+    @property
+    def series_rows(self) -> int:
+        """Rows of ``/series`` so far, buffered ones included."""
+        return self._rows_written + len(self._rows)
+
+    @property
+    def frames(self) -> int:
+        return self._frames
+
+    def truncate(self, series_rows: int, frames: int) -> None:
+        """Drop series rows and frames beyond the given counts (a restart rewrites them)."""
+        self.flush()
+        with h5py.File(self.path, "a") as f:
+            for ds in f.get("series", {}).values():
+                ds.resize((min(series_rows, ds.shape[0]),))
+            if "frame_times" in f:
+                for k in range(frames, f["frame_times"].shape[0] + 1):
+                    for where in ("frames", "fluid/frames"):
+                        if where in f and f"{k:06d}" in f[where]:
+                            del f[where][f"{k:06d}"]
+                f["frame_times"].resize((min(frames, f["frame_times"].shape[0]),))
+        self._rows_written = min(series_rows, self._rows_written)
+        self._frames = min(frames, self._frames)
 
     def append_series(self, **scalars: float) -> None:
         """Append one row (e.g. ``time=..., kinetic_energy=...``) to ``/series``.
@@ -82,48 +132,62 @@ class RunFile:
             missing = sorted(self._series_names - names)
             extra = sorted(names - self._series_names)
             raise ValueError(f"series keys mismatch: missing {missing}, extra {extra}")
-        group = self._f.require_group("series")
-        for name, value in scalars.items():
-            _append(group, name, float(value))
-        self.flush()
+        self._rows.append({k: float(v) for k, v in scalars.items()})
+        if time.monotonic() - self._last_flush > self.FLUSH_SECONDS:
+            self.flush()
 
-    def write_frame(self, time: float, fields: Mapping[str, np.ndarray]) -> int:
-        """Write ``/frames/NNNNNN`` with attr ``time`` [s] and one dataset per field.
+    def _write_rows(self, f: h5py.File) -> None:
+        if self._rows:
+            group = f.require_group("series")
+            for name in self._rows[0]:
+                _extend(group, name, [r[name] for r in self._rows])
+            self._rows_written += len(self._rows)
+            self._rows = []
+        self._last_flush = time.monotonic()
+
+    def write_frame(self, time: float, fields: Mapping[str, np.ndarray],
+                    fluid: Mapping[str, np.ndarray] | None = None,
+                    fluid_grid: Mapping[str, Any] | None = None) -> int:
+        """Write ``/frames/NNNNNN`` with attr ``time`` [s] and one dataset per field, and the
+        fluid's cell fields, if given, as ``/fluid/frames/NNNNNN`` (``fluid_grid``: attributes
+        of ``/fluid`` describing the grid, written with the first fluid frame).
 
         Returns the frame number (0-based). Empty (n = 0) fields are allowed.
         """
-        k = len(self._f["frame_times"]) if "frame_times" in self._f else 0
-        frames = self._f.require_group("frames")
-        if f"{k:06d}" in frames:  # left over from an interrupted write
-            del frames[f"{k:06d}"]
-        group = frames.create_group(f"{k:06d}")
-        group.attrs["time"] = float(time)
-        for name, arr in fields.items():
-            group.create_dataset(name, data=np.ascontiguousarray(arr))
-        _append(self._f, "frame_times", float(time))
-        self.flush()
+        k = self._frames
+        with h5py.File(self.path, "a") as f:
+            self._write_rows(f)
+            _frame_group(f.require_group("frames"), k, time, fields)
+            if fluid is not None:
+                group = f.require_group("fluid")
+                for key, val in (fluid_grid or {}).items():
+                    group.attrs[key] = val
+                _frame_group(group.require_group("frames"), k, time, fluid)
+            _extend(f, "frame_times", [float(time)])
+        self._frames = k + 1
         return k
 
     def write_summary(self, summary: Mapping[str, Any]) -> None:
         """Store scalar values (float, int, bool, str) as attributes of ``/summary``; None
         (a quantity undefined for this run) is stored as NaN."""
-        group = self._f.require_group("summary")
         for key, val in summary.items():
-            if val is None:
-                val = float("nan")
-            if not isinstance(val, _SCALAR_TYPES):
+            if val is not None and not isinstance(val, _SCALAR_TYPES):
                 raise TypeError(f"summary value {key!r} is not a scalar: {type(val).__name__}")
-            group.attrs[key] = val
-        self.flush()
+        with h5py.File(self.path, "a") as f:
+            self._write_rows(f)
+            group = f.require_group("summary")
+            for key, val in summary.items():
+                group.attrs[key] = float("nan") if val is None else val
 
     def flush(self) -> None:
-        """Flush buffers to disk."""
-        self._f.flush()
+        """Write the buffered series rows."""
+        if self._rows:
+            with h5py.File(self.path, "a") as f:
+                self._write_rows(f)
 
     def close(self) -> None:
-        """Close the file (idempotent)."""
-        if self._f.id.valid:
-            self._f.close()
+        """Write what is buffered (idempotent)."""
+        self.flush()
 
     def __enter__(self) -> "RunFile":
         return self
@@ -158,3 +222,18 @@ def read_config_text(path: str | os.PathLike) -> str:
     """Return the config text stored in ``/config``."""
     with h5py.File(path, "r") as f:
         return f["config"].asstr()[()]
+
+
+def read_fluid_frame(path: str | os.PathLike, k: int) -> tuple[float, dict[str, np.ndarray],
+                                                               dict[str, Any]]:
+    """``(time [s], cell fields, grid attributes)`` of the fluid at frame ``k``."""
+    with h5py.File(path, "r") as f:
+        if "fluid" not in f:
+            raise KeyError(f"{path}: this run has no fluid grid")
+        frames = f["fluid/frames"]
+        n = len(frames)
+        if not -n <= k < n:
+            raise IndexError(f"fluid frame {k} out of range ({n} frames)")
+        group = frames[sorted(frames)[k % n]]
+        return (float(group.attrs["time"]), {name: ds[()] for name, ds in group.items()},
+                dict(f["fluid"].attrs))

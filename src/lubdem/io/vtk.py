@@ -1,4 +1,5 @@
-"""ParaView-readable particle output: ``.vtp`` PolyData frames and a ``.pvd`` index.
+"""ParaView-readable output: particle ``.vtp`` PolyData frames, fluid-grid ``.vtr`` rectilinear
+grids, and ``.pvd`` indexes.
 
 The ``.vtp`` files are written with pyevtk's low-level :class:`pyevtk.vtk.VtkFile`
 API using raw binary *appended* data (native byte order, UInt64 block headers).
@@ -17,7 +18,7 @@ from typing import Mapping
 import numpy as np
 from pyevtk.vtk import VtkFile, VtkPolyData, np_to_vtk
 
-__all__ = ["write_particles_vtp", "PvdIndex"]
+__all__ = ["write_particles_vtp", "write_grid_vtr", "PvdIndex"]
 
 
 def _as_vtk_array(a: np.ndarray, name: str, n: int) -> np.ndarray:
@@ -140,3 +141,41 @@ class PvdIndex:
         except BaseException:
             tmp.unlink(missing_ok=True)
             raise
+
+
+def write_grid_vtr(path: str | os.PathLike, nodes: list[np.ndarray],
+                   cell_data: Mapping[str, np.ndarray]) -> Path:
+    """Write a rectilinear grid (``.vtr``) with cell data, atomically.
+
+    nodes: 1-D node coordinates [m] per axis (two or three axes; a 2D grid gets one cell
+    layer in z from 0 to ``nodes[2]`` if given, else of unit thickness).
+    cell_data: name -> (*shape,) scalar or (*shape, dim) vector array (dim 2 padded to 3).
+    """
+    from pyevtk.hl import gridToVTK
+
+    path = Path(path)
+    if path.suffix != ".vtr":
+        raise ValueError(f"path must end in '.vtr', got {path}")
+    axes = [np.ascontiguousarray(n, dtype=np.float64) for n in nodes]
+    if len(axes) == 2:
+        axes.append(np.array([0.0, 1.0]))
+    shape = tuple(len(a) - 1 for a in axes)
+    data = {}
+    for name, arr in cell_data.items():
+        a = np.asarray(arr, dtype=np.float64)
+        vector = a.ndim == len(nodes) + 1
+        a = a.reshape(*shape, a.shape[-1]) if vector else a.reshape(shape)
+        if vector:
+            comps = [a[..., c] for c in range(a.shape[-1])]
+            comps += [np.zeros(shape)] * (3 - len(comps))
+            data[name] = tuple(np.asfortranarray(c) for c in comps)
+        else:
+            data[name] = np.asfortranarray(a)
+    base = path.parent / f".{path.stem}.{uuid.uuid4().hex}.tmp"
+    written = Path(gridToVTK(str(base), *axes, cellData=data))
+    try:
+        os.replace(written, path)
+    except BaseException:
+        written.unlink(missing_ok=True)
+        raise
+    return path

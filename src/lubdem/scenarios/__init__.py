@@ -11,9 +11,10 @@ from __future__ import annotations
 from lubdem.scenarios.collision import CollisionScenario
 from lubdem.scenarios.drop_test import DropTestScenario
 from lubdem.scenarios.granular import GranularScenario
+from lubdem.scenarios.settling import SettlingScenario
 
 SCENARIOS = {"granular": GranularScenario, "collision": CollisionScenario,
-             "drop_test": DropTestScenario}
+             "drop_test": DropTestScenario, "settling": SettlingScenario}
 
 
 def get(kind: str):

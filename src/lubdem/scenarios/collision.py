@@ -9,9 +9,10 @@ from __future__ import annotations
 from lubdem.analysis.collision import CollisionMonitor
 from lubdem.contact import kelvin_voigt
 from lubdem.materials import collision_time
+from lubdem.scenarios.base import Checkpointed
 
 
-class CollisionScenario:
+class CollisionScenario(Checkpointed):
     def __init__(self, sim, cfg):
         p = sim.state.particles
         if p.n == 1 and sim.system.walls.count >= 1:
@@ -32,6 +33,15 @@ class CollisionScenario:
 
     def observe(self, sim) -> None:
         self.monitor(sim)
+
+    MONITOR = ("h_prev", "vn_prev", "t_prev", "t_start", "t_end", "v_in", "v_out", "max_overlap")
+
+    def state_dict(self) -> dict:
+        return {name: getattr(self.monitor, name) for name in self.MONITOR}
+
+    def load_state_dict(self, state: dict) -> None:
+        for name in self.MONITOR:
+            setattr(self.monitor, name, state[name])
 
     def summary(self) -> dict:
         out = self.monitor.summary()

@@ -32,6 +32,7 @@ import numpy as np
 from lubdem.analysis.restitution import critical_stokes, film_log_width
 from lubdem.contact import kelvin_voigt as kv
 from lubdem.contact import lubrication
+from lubdem.scenarios.base import Checkpointed
 from lubdem.state import ParticleState
 
 
@@ -59,7 +60,9 @@ def place(cfg, materials, index: dict[str, int], walls) -> ParticleState:
 STUCK_SPEED = 1e-6
 
 
-class DropTestScenario:
+class DropTestScenario(Checkpointed):
+    CHECKPOINT = ("prev", "impact", "contact", "rebound", "apex", "done")
+
     def __init__(self, sim, cfg):
         sc = cfg.scenario
         self.g = float(np.linalg.norm(sim.system.gravity))

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from lubdem.scenarios.base import Checkpointed
 
-class GranularScenario:
+
+class GranularScenario(Checkpointed):
     def __init__(self, sim, cfg):
         self.sim = sim
 
