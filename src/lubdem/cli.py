@@ -108,8 +108,14 @@ def _plot(args) -> int:
         mine = [r for r in rows if r["contact_model"] == model]
         measured = critical_stokes_from_points([r["stokes_number"] for r in mine],
                                                [r["e"] for r in mine])
-        print(f"{model}: critical Stokes number {measured:.3g} (bracketed by the points), "
-              f"closed form {mine[0]['critical_stokes_theory']:.3g}")
+        theory = mine[0]["critical_stokes_theory"]
+        if measured == measured:  # not NaN
+            print(f"{model}: critical Stokes number {measured:.3g} (bracketed by the points), "
+                  f"closed form {theory:.3g}")
+        elif all(r["e"] > 0 for r in mine):
+            print(f"{model}: rebounds at every point (closed form St_c {theory:.3g})")
+        else:
+            print(f"{model}: no rebound at any point (closed form St_c {theory:.3g})")
     return 0
 
 
