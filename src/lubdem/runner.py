@@ -309,6 +309,7 @@ def restart_run(out_dir: str | Path, *, progress: bool = False) -> dict:
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{out / CHECKPOINT}: its config is not valid TOML: {exc}") from None
     cfg = parse_config(data)
+    cfg.run.threads = meta["threads"]  # as run, even if set by `lubdem run --threads`
     system, _ = build(cfg)
     state = RunState.from_dict({k: v for k, v in arrays.items()
                                 if not k.startswith("coupling/")})
