@@ -58,3 +58,26 @@ def test_spatial_sorting_changes_order_not_physics():
     for key in ("x", "v", "omega"):
         assert np.array_equal(getattr(pb, key)[by_id], getattr(pa, key))
     assert a.state.energy == b.state.energy
+
+
+def test_parallel_integration_passes_equal_the_serial_ones_bitwise():
+    from lubdem.forces import add_chunks_and_kick, add_chunks_and_kick_parallel
+    from lubdem.integrate import advance, advance_parallel
+
+    rng = np.random.default_rng(5)
+    n = 1001
+    args = [rng.random((n, 3)) for _ in range(5)] + [1.0 + rng.random(n), 1.0 + rng.random(n)]
+    buffers = rng.random((2, n, 3)), rng.random((2, n, 3))
+    box = np.array([0.5, 0.0, 0.0])  # one periodic axis
+    runs = []
+    for parallel in (False, True):
+        x, v, w, f, t, m, inertia = (a.copy() for a in args)
+        fbuf, tbuf = (b.copy() for b in buffers)
+        vp, wp = np.empty((n, 3)), np.empty((n, 3))
+        common = (x, v, w, f, t, m, inertia, 1e-3, np.zeros(3), box, args[0], vp, wp)
+        d2 = advance_parallel(*common, 2) if parallel else advance(*common)
+        kick = add_chunks_and_kick_parallel if parallel else add_chunks_and_kick
+        kick(fbuf, tbuf, f, t, v, w, m, inertia, 5e-4)
+        runs.append((d2, x, v, w, vp, wp, f, t, fbuf, tbuf))
+    for a, b in zip(*runs):
+        assert np.array_equal(a, b)

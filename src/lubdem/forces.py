@@ -222,6 +222,36 @@ def add_chunks_and_kick(fbuf, tbuf, force, torque, v, omega, mass, inertia, h):
                 omega[i, a] += ii * torque[i, a]
 
 
+@njit(cache=True, parallel=True)
+def add_chunks_and_kick_parallel(fbuf, tbuf, force, torque, v, omega, mass, inertia, h):
+    """``add_chunks_and_kick`` on threads: the same numbers (each particle independent, chunk
+    order kept). The body repeats the serial one on purpose (see ``advance_parallel``)."""
+    nchunks, n, _ = fbuf.shape
+    dim = force.shape[1]
+    for i in prange(n):
+        for a in range(dim):
+            f = fbuf[0, i, a]
+            fbuf[0, i, a] = 0.0
+            for c in range(1, nchunks):
+                f += fbuf[c, i, a]
+                fbuf[c, i, a] = 0.0
+            force[i, a] = f
+        for a in range(3):
+            t = tbuf[0, i, a]
+            tbuf[0, i, a] = 0.0
+            for c in range(1, nchunks):
+                t += tbuf[c, i, a]
+                tbuf[c, i, a] = 0.0
+            torque[i, a] = t
+        if h != 0.0:
+            im = h / mass[i]
+            for a in range(dim):
+                v[i, a] += im * force[i, a]
+            ii = h / inertia[i]
+            for a in range(3):
+                omega[i, a] += ii * torque[i, a]
+
+
 def chunk_bounds(pairs: np.ndarray, npairs: int, n: int, nchunks: int,
                  by_first: bool = False) -> np.ndarray:
     """List ranges per chunk: chunk c takes the entries whose lower row index (or first row,

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 
 @njit(cache=True)
@@ -59,10 +59,59 @@ def advance(x, v, omega, force, torque, mass, inertia, dt, lo, box_len, x_ref, v
     return best
 
 
+@njit(cache=True, parallel=True)
+def advance_parallel(x, v, omega, force, torque, mass, inertia, dt, lo, box_len, x_ref, v_pred,
+                     omega_pred, nchunks):
+    """``advance`` on threads, the particles split into ``nchunks`` ranges: the same numbers,
+    as each particle's update is independent. The body repeats ``advance``'s on purpose: an
+    inlined shared helper taking the arrays made the serial loop ten times slower."""
+    n, dim = x.shape
+    half = 0.5 * dt
+    bests = np.zeros(nchunks)
+    for c in prange(nchunks):
+        best = 0.0
+        for i in range(c * n // nchunks, (c + 1) * n // nchunks):
+            im = half / mass[i]
+            d2 = 0.0
+            for a in range(dim):
+                dv = im * force[i, a]
+                vh = v[i, a] + dv
+                v[i, a] = vh
+                v_pred[i, a] = vh + dv
+                xa = x[i, a] + dt * vh
+                if box_len[a] > 0.0:
+                    xa = lo[a] + (xa - lo[a]) - box_len[a] * math.floor((xa - lo[a]) / box_len[a])
+                x[i, a] = xa
+                dx = xa - x_ref[i, a]
+                if box_len[a] > 0.0:
+                    dx -= box_len[a] * np.rint(dx / box_len[a])
+                d2 += dx * dx
+            if d2 > best:
+                best = d2
+            ii = half / inertia[i]
+            for a in range(3):
+                dw = ii * torque[i, a]
+                wh = omega[i, a] + dw
+                omega[i, a] = wh
+                omega_pred[i, a] = wh + dw
+        bests[c] = best
+    return bests.max()
+
+
 @njit(cache=True)
 def add_acceleration(force, mass, g):
     """force += m g for a uniform acceleration g (dim,) [m/s^2]."""
     n, dim = force.shape
     for i in range(n):
+        for a in range(dim):
+            force[i, a] += mass[i] * g[a]
+
+
+@njit(cache=True, parallel=True)
+def add_acceleration_parallel(force, mass, g):
+    """``add_acceleration`` on the threads set by ``numba.set_num_threads`` (the same
+    numbers: each particle is independent)."""
+    n, dim = force.shape
+    for i in prange(n):
         for a in range(dim):
             force[i, a] += mass[i] * g[a]

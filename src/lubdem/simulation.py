@@ -16,8 +16,10 @@ import numba
 import numpy as np
 
 from lubdem import health
-from lubdem.forces import DIAG_NAMES, NDIAG, add_chunks_and_kick, chunk_bounds, contact_forces
-from lubdem.integrate import add_acceleration, advance
+from lubdem.forces import (DIAG_NAMES, NDIAG, add_chunks_and_kick, add_chunks_and_kick_parallel,
+                           chunk_bounds, contact_forces)
+from lubdem.integrate import (add_acceleration, add_acceleration_parallel, advance,
+                              advance_parallel)
 from lubdem.materials import ContactTables, collision_time
 from lubdem.neighbors import PairList, cell_order, list_cutoff
 from lubdem.state import ParticleState
@@ -38,7 +40,8 @@ class Gravity:
     g: np.ndarray  # (dim,) [m/s^2]
 
     def add(self, state, v, omega, t, force, torque):
-        add_acceleration(force, state.mass, self.g)
+        kernel = add_acceleration_parallel if numba.get_num_threads() > 1 else add_acceleration
+        kernel(force, state.mass, self.g)
 
 
 @dataclass
@@ -225,8 +228,8 @@ class Simulation:
                        w.velocity, w.type, st.tables.model, st.tables.flat_params,
                        st.tables.gap_range, self._box_len, st.dt, pl.hist, pl.wall_hist,
                        self._fbuf, self._tbuf, self._diag)
-        add_chunks_and_kick(self._fbuf, self._tbuf, p.force, p.torque, p.v, p.omega, p.mass,
-                            p.inertia, kick)
+        summing = add_chunks_and_kick_parallel if st.threads > 1 else add_chunks_and_kick
+        summing(self._fbuf, self._tbuf, p.force, p.torque, p.v, p.omega, p.mass, p.inertia, kick)
         d = self._diag.sum(axis=0) if self._diag is not None else np.full(NDIAG, np.nan)
         for k, name in enumerate(DIAG_NAMES):
             self.diagnostics[name] = float(d[k])
@@ -254,8 +257,13 @@ class Simulation:
         interval = self.system.sort_interval
         if interval and s.step and s.step % interval == 0:
             self.sort_particles()
-        disp2 = advance(p.x, p.v, p.omega, p.force, p.torque, p.mass, p.inertia, dt, self._lo,
-                        self._box_len, s.pairs.x_ref, self._v_pred, self._w_pred)
+        if self.system.threads > 1:
+            disp2 = advance_parallel(p.x, p.v, p.omega, p.force, p.torque, p.mass, p.inertia,
+                                     dt, self._lo, self._box_len, s.pairs.x_ref, self._v_pred,
+                                     self._w_pred, self.system.threads)
+        else:
+            disp2 = advance(p.x, p.v, p.omega, p.force, p.torque, p.mass, p.inertia, dt,
+                            self._lo, self._box_len, s.pairs.x_ref, self._v_pred, self._w_pred)
         s.time = s.time + dt if self.system.flight_dt else (s.step + 1) * dt
         s.step += 1
         w = self.system.walls
