@@ -2,11 +2,10 @@
 Dask distributed (a LocalCluster by default, or an existing scheduler)."""
 
 from lubdem.sweep.cluster import ClusterError
-from lubdem.sweep.local import run_sweep_local
 from lubdem.sweep.point import run_point
 from lubdem.sweep.results import read_results, write_results
 from lubdem.sweep.run import run_sweep
 from lubdem.sweep.spec import Point, Sweep, load_sweep, parse_sweep
 
 __all__ = ["ClusterError", "Point", "Sweep", "load_sweep", "parse_sweep", "read_results",
-           "run_point", "run_sweep", "run_sweep_local", "write_results"]
+           "run_point", "run_sweep", "write_results"]
