@@ -48,7 +48,8 @@ NPARAM = kv.NPARAM + 3
 DEFAULT_ROUGHNESS_RATIO = 1e-3
 #: Default lubrication shell thickness s relative to the particle radius: the film force's
 #: lubrication form is the leading term of the exact sphere-wall resistance for h << R, within
-#: about 10 % at h = 0.1 R (Brenner 1961; Cox & Brenner 1967).
+#: about 14 % at h = 0.1 R: the next terms of Cox & Brenner (1967), (1/5)(h/R) ln(R/h) + 0.97 h/R,
+#: add 0.14 there (Brenner 1961; Cox & Brenner 1967).
 DEFAULT_SHELL_RATIO = 0.1
 
 
