@@ -192,64 +192,50 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
 
 
 @njit(cache=True)
+def sum_and_kick_range(start, stop, fbuf, tbuf, force, torque, v, omega, mass, inertia, h):
+    """``add_chunks_and_kick`` for the particle rows start..stop-1."""
+    nchunks = fbuf.shape[0]
+    dim = force.shape[1]
+    for i in range(start, stop):
+        for a in range(dim):
+            f = fbuf[0, i, a]
+            fbuf[0, i, a] = 0.0
+            for c in range(1, nchunks):
+                f += fbuf[c, i, a]
+                fbuf[c, i, a] = 0.0
+            force[i, a] = f
+        for a in range(3):
+            t = tbuf[0, i, a]
+            tbuf[0, i, a] = 0.0
+            for c in range(1, nchunks):
+                t += tbuf[c, i, a]
+                tbuf[c, i, a] = 0.0
+            torque[i, a] = t
+        if h != 0.0:
+            im = h / mass[i]
+            for a in range(dim):
+                v[i, a] += im * force[i, a]
+            ii = h / inertia[i]
+            for a in range(3):
+                omega[i, a] += ii * torque[i, a]
+
+
+@njit(cache=True)
 def add_chunks_and_kick(fbuf, tbuf, force, torque, v, omega, mass, inertia, h):
     """force (n, dim) = the chunk buffers summed in chunk order, likewise torque (n, 3), and
     the buffers reset to zero for the next evaluation; then, if h != 0, the closing half kick
     v += h F/m, omega += h T/I in the same pass."""
-    nchunks, n, _ = fbuf.shape
-    dim = force.shape[1]
-    for i in range(n):
-        for a in range(dim):
-            f = fbuf[0, i, a]
-            fbuf[0, i, a] = 0.0
-            for c in range(1, nchunks):
-                f += fbuf[c, i, a]
-                fbuf[c, i, a] = 0.0
-            force[i, a] = f
-        for a in range(3):
-            t = tbuf[0, i, a]
-            tbuf[0, i, a] = 0.0
-            for c in range(1, nchunks):
-                t += tbuf[c, i, a]
-                tbuf[c, i, a] = 0.0
-            torque[i, a] = t
-        if h != 0.0:
-            im = h / mass[i]
-            for a in range(dim):
-                v[i, a] += im * force[i, a]
-            ii = h / inertia[i]
-            for a in range(3):
-                omega[i, a] += ii * torque[i, a]
+    sum_and_kick_range(0, force.shape[0], fbuf, tbuf, force, torque, v, omega, mass, inertia, h)
 
 
 @njit(cache=True, parallel=True)
 def add_chunks_and_kick_parallel(fbuf, tbuf, force, torque, v, omega, mass, inertia, h):
-    """``add_chunks_and_kick`` on threads: the same numbers (each particle independent, chunk
-    order kept). The body repeats the serial one on purpose (see ``advance_parallel``)."""
+    """``add_chunks_and_kick`` on threads, one particle range per chunk buffer: the same
+    numbers (each particle independent, chunk order kept)."""
     nchunks, n, _ = fbuf.shape
-    dim = force.shape[1]
-    for i in prange(n):
-        for a in range(dim):
-            f = fbuf[0, i, a]
-            fbuf[0, i, a] = 0.0
-            for c in range(1, nchunks):
-                f += fbuf[c, i, a]
-                fbuf[c, i, a] = 0.0
-            force[i, a] = f
-        for a in range(3):
-            t = tbuf[0, i, a]
-            tbuf[0, i, a] = 0.0
-            for c in range(1, nchunks):
-                t += tbuf[c, i, a]
-                tbuf[c, i, a] = 0.0
-            torque[i, a] = t
-        if h != 0.0:
-            im = h / mass[i]
-            for a in range(dim):
-                v[i, a] += im * force[i, a]
-            ii = h / inertia[i]
-            for a in range(3):
-                omega[i, a] += ii * torque[i, a]
+    for c in prange(nchunks):
+        sum_and_kick_range(c * n // nchunks, (c + 1) * n // nchunks, fbuf, tbuf, force, torque,
+                           v, omega, mass, inertia, h)
 
 
 def chunk_bounds(pairs: np.ndarray, npairs: int, n: int, nchunks: int,

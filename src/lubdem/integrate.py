@@ -24,15 +24,14 @@ from numba import njit, prange
 
 
 @njit(cache=True)
-def advance(x, v, omega, force, torque, mass, inertia, dt, lo, box_len, x_ref, v_pred,
-            omega_pred):
-    """First half of a step in one pass: kick by dt/2, drift by dt (periodic wrap), and the
-    predicted v_{n+1} = v_half + dt/2 a_n into v_pred/omega_pred. Returns the largest squared
-    displacement since ``x_ref`` [m^2] (minimum image), for the neighbour-list check."""
-    n, dim = x.shape
+def advance_range(start, stop, x, v, omega, force, torque, mass, inertia, dt, lo, box_len,
+                  x_ref, v_pred, omega_pred):
+    """``advance`` for the particle rows start..stop-1; returns their largest squared
+    displacement since ``x_ref`` [m^2]."""
+    dim = x.shape[1]
     half = 0.5 * dt
     best = 0.0
-    for i in range(n):
+    for i in range(start, stop):
         im = half / mass[i]
         d2 = 0.0
         for a in range(dim):
@@ -59,42 +58,28 @@ def advance(x, v, omega, force, torque, mass, inertia, dt, lo, box_len, x_ref, v
     return best
 
 
+@njit(cache=True)
+def advance(x, v, omega, force, torque, mass, inertia, dt, lo, box_len, x_ref, v_pred,
+            omega_pred):
+    """First half of a step in one pass: kick by dt/2, drift by dt (periodic wrap), and the
+    predicted v_{n+1} = v_half + dt/2 a_n into v_pred/omega_pred. Returns the largest squared
+    displacement since ``x_ref`` [m^2] (minimum image), for the neighbour-list check."""
+    return advance_range(0, x.shape[0], x, v, omega, force, torque, mass, inertia, dt, lo,
+                         box_len, x_ref, v_pred, omega_pred)
+
+
 @njit(cache=True, parallel=True)
 def advance_parallel(x, v, omega, force, torque, mass, inertia, dt, lo, box_len, x_ref, v_pred,
                      omega_pred, nchunks):
     """``advance`` on threads, the particles split into ``nchunks`` ranges: the same numbers,
-    as each particle's update is independent. The body repeats ``advance``'s on purpose: an
-    inlined shared helper taking the arrays made the serial loop ten times slower."""
-    n, dim = x.shape
-    half = 0.5 * dt
+    as each particle's update is independent. One call per range, not per particle: a
+    per-particle helper taking the arrays made the loop ten times slower."""
+    n = x.shape[0]
     bests = np.zeros(nchunks)
     for c in prange(nchunks):
-        best = 0.0
-        for i in range(c * n // nchunks, (c + 1) * n // nchunks):
-            im = half / mass[i]
-            d2 = 0.0
-            for a in range(dim):
-                dv = im * force[i, a]
-                vh = v[i, a] + dv
-                v[i, a] = vh
-                v_pred[i, a] = vh + dv
-                xa = x[i, a] + dt * vh
-                if box_len[a] > 0.0:
-                    xa = lo[a] + (xa - lo[a]) - box_len[a] * math.floor((xa - lo[a]) / box_len[a])
-                x[i, a] = xa
-                dx = xa - x_ref[i, a]
-                if box_len[a] > 0.0:
-                    dx -= box_len[a] * np.rint(dx / box_len[a])
-                d2 += dx * dx
-            if d2 > best:
-                best = d2
-            ii = half / inertia[i]
-            for a in range(3):
-                dw = ii * torque[i, a]
-                wh = omega[i, a] + dw
-                omega[i, a] = wh
-                omega_pred[i, a] = wh + dw
-        bests[c] = best
+        bests[c] = advance_range(c * n // nchunks, (c + 1) * n // nchunks, x, v, omega, force,
+                                 torque, mass, inertia, dt, lo, box_len, x_ref, v_pred,
+                                 omega_pred)
     return bests.max()
 
 
