@@ -52,3 +52,36 @@ def test_energy_bookkeeping_off_changes_nothing_but_the_energies():
     assert np.isnan(b.diagnostics["elastic_energy"])
     assert np.isnan(b.state.energy["friction_dissipation"])
     assert a.state.energy["friction_dissipation"] > 0
+
+
+def test_film_loss_is_exact_when_the_film_relaxes_within_a_step():
+    """A grain stopped on a wall by a 0.025 Pa s film with dt = 50 us: near h_min the film's
+    relaxation time m / c is 24 us, shorter than dt. The film loss is booked after the kick
+    (forces.film_work): the budget closes within 0.5 % of the impact energy (measured
+    0.08 %; booking the impulse times the predictor velocity left 27 %)."""
+    from lubdem.analysis.energy import energy_row
+    from lubdem.builder import build_simulation
+    from lubdem.config import parse_config
+
+    cfg = parse_config({
+        "run": {"dim": 2, "duration": 0.1, "dt": 5e-5},
+        "materials": [{"name": "sand", "density": 2650.0}, {"name": "bed"}],
+        "fluid": {"viscosity": 0.025, "density": 1000.0, "drag": False, "buoyancy": False},
+        "contact": {"model": "lubrication_rough", "restitution": 0.5,
+                    "collision_time": 1e-3, "wet_friction": 0.4},
+        "walls": [{"kind": "plane", "point": [0, 0], "normal": [0, 1], "material": "bed"}],
+        "particles": [{"material": "sand", "layout": "list", "radius": 1e-3,
+                       "positions": [[0.0, 0.0013]], "velocities": [[0.0, -0.3]]}],
+    })
+    sim = build_simulation(cfg)
+
+    def total(r):
+        return (r["kinetic_energy"] + r["rotational_energy"] + r["potential_energy"]
+                + r["elastic_energy"] + r["lubrication_dissipation"]
+                + r["dashpot_dissipation"] + r["friction_dissipation"])
+
+    r0 = energy_row(sim)
+    sim.run_steps(1000)
+    r = energy_row(sim)
+    assert r["kinetic_energy"] < 1e-20  # stuck: the St = 7 impact does not rebound
+    assert abs(total(r) - total(r0)) < 5e-3 * r0["kinetic_energy"]

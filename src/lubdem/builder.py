@@ -8,7 +8,7 @@ from lubdem.config import LUBRICATION_MODELS, Config
 from lubdem.contact.lubrication import DEFAULT_SHELL_RATIO
 from lubdem.coupling import GridFluid, StillFluid
 from lubdem.fluid import Boundaries, FluidSolver, FreeSlip, Grid, Inflow, NoSlip, Outflow, Periodic
-from lubdem.scenarios import drop_test
+from lubdem.scenarios import drop_test, sediment
 from lubdem.materials import ContactSpec, Fluid, Material, build_tables
 from lubdem.health import largest_overlap
 from lubdem.neighbors import PairList
@@ -94,6 +94,8 @@ def lubrication_shells(cfg: Config) -> dict[str, float]:
 
 
 def build(cfg: Config) -> tuple[System, RunState]:
+    if cfg.scenario.kind == "sediment_transport":
+        cfg = sediment.expand(cfg, _sediment_dt(cfg))
     dim = cfg.run.dim
     shells = lubrication_shells(cfg)
     materials = [Material(m.name, m.density or 0.0, shells[m.name]) for m in cfg.materials]
@@ -160,6 +162,27 @@ def build(cfg: Config) -> tuple[System, RunState]:
     state.rng_state = rng.bit_generator.state
     check_initial_state(system, particles, cfg)
     return system, state
+
+
+def _sediment_dt(cfg: Config) -> float:
+    """The DEM step of a sediment run (needed to set its fluid interval before the build):
+    run.dt, or the automatic step of one grain on the bed material."""
+    if cfg.run.dt is not None:
+        return cfg.run.dt
+    sc = cfg.scenario
+    materials = [Material(m.name, m.density or 0.0, 0.0) for m in cfg.materials]
+    index = {m.name: i for i, m in enumerate(materials)}
+    tables = build_tables(materials, contact_spec(cfg.contact),
+                          {tuple(o.materials): contact_spec(o.contact)
+                           for o in cfg.contact_override},
+                          Fluid(cfg.fluid.viscosity, cfg.fluid.density))
+    density = materials[index[sc.material]].density
+    grain = ParticleState.create(np.zeros((1, cfg.run.dim)), sc.radius, density,
+                                 type=index[sc.material])
+    walls = Walls()
+    walls.add_plane(np.zeros(cfg.run.dim), np.eye(cfg.run.dim)[1],
+                    type=index[sc.wall_material])
+    return automatic_time_step(grain, walls, tables, cfg.run.steps_per_collision)
 
 
 _FACES = {"no_slip": NoSlip, "free_slip": FreeSlip, "inflow": Inflow, "outflow": Outflow,

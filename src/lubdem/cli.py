@@ -1,6 +1,7 @@
 """Command line: ``lubdem run CONFIG.toml --out DIR`` (or ``--restart DIR``),
 ``lubdem sweep SWEEP.toml --out DIR``,
-``lubdem plot restitution SWEEP_DIR``, ``lubdem snapshot DIR --out PNG``.
+``lubdem reproduce --out DIR [--full]``, ``lubdem plot restitution SWEEP_DIR``,
+``lubdem snapshot DIR --out PNG``.
 
 Configuration errors print one line and exit with status 2 (no traceback); a run stopped
 because it broke down exits with 3, one interrupted by Ctrl-C with 130 (both after writing a
@@ -92,7 +93,7 @@ def _plot(args) -> int:
     if not results.is_file():
         print(f"lubdem: error: {results}: no such results file", file=sys.stderr)
         return 2
-    from lubdem.analysis.restitution import critical_stokes_from_points
+    from lubdem.analysis.restitution import critical_stokes_by_model
     from lubdem.plotting import drop_test_rows, restitution_figures
 
     table = read_results(results)
@@ -103,20 +104,52 @@ def _plot(args) -> int:
         return 2
     for path in written:
         print(f"wrote {path}")
-    rows = drop_test_rows(table)
-    for model in sorted({r["contact_model"] for r in rows}):
-        mine = [r for r in rows if r["contact_model"] == model]
-        measured = critical_stokes_from_points([r["stokes_number"] for r in mine],
-                                               [r["e"] for r in mine])
-        theory = mine[0]["critical_stokes_theory"]
-        if measured == measured:  # not NaN
-            print(f"{model}: critical Stokes number {measured:.3g} (bracketed by the points), "
-                  f"closed form {theory:.3g}")
-        elif all(r["e"] > 0 for r in mine):
+    for model, st in critical_stokes_by_model(drop_test_rows(table)).items():
+        theory = st["closed_form"]
+        if st["measured"] == st["measured"]:  # not NaN
+            print(f"{model}: critical Stokes number {st['measured']:.3g} (bracketed by the "
+                  f"points), closed form {theory:.3g}")
+        elif st["rebounds"] == "all":
             print(f"{model}: rebounds at every point (closed form St_c {theory:.3g})")
         else:
             print(f"{model}: no rebound at any point (closed form St_c {theory:.3g})")
     return 0
+
+
+def _reproduce(args) -> int:
+    from lubdem.config import ConfigError
+    from lubdem.reproduce import reproduce
+    from lubdem.sweep import ClusterError
+
+    mode = "the paper's run times (--full)" if args.full else "default settings"
+    if not args.quiet:
+        print(f"reproducing Tomac & Gutierrez (2013) into {args.out}, {mode}: the drop-test "
+              "sweep and the sediment matrix on one Dask cluster, then the report")
+    try:
+        data = reproduce(args.out, full=args.full, workers=args.workers,
+                         scheduler=args.scheduler, progress=not args.quiet)
+    except (ConfigError, ClusterError) as exc:
+        print(f"lubdem: error: {exc}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    failed = 0
+    for name in ("drop_sweep", "sediment"):
+        from lubdem.sweep import read_results
+
+        table = read_results(out / name)
+        failed += sum(status != "ok" for status in table["status"])
+    for model, st in data["critical_stokes"].items():
+        print(f"{model}: critical Stokes number {st['measured']:.3g} (closed form "
+              f"{st['closed_form']:.3g}; paper {data['paper']['critical_stokes']:g}, "
+              f"experiments {data['paper']['experiments_critical_stokes']:g})")
+    allp = data["sediment_ke_percent_all"]
+    if allp:
+        print(f"cumulative kinetic energy, lubrication / Kelvin-Voigt: {allp['mean']:.1f} % "
+              f"(min {allp['min']:.1f}, max {allp['max']:.1f}; paper 75-85 %)")
+    print(f"wrote {out / 'index.html'} and {out / 'results.json'}")
+    if failed:
+        print(f"lubdem: {failed} points failed (see the results.csv files)", file=sys.stderr)
+    return 1 if failed else 0
 
 
 def _positive_int(text: str) -> int:
@@ -150,6 +183,18 @@ def main(argv: list[str] | None = None) -> int:
                     help="run on this Dask scheduler (e.g. tcp://host:8786) and its workers "
                     "instead of a local cluster; DIR must be on a file system they share")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    rep = sub.add_parser("reproduce", help="the paper's drop-test and sediment studies, "
+                         "with an HTML report (DIR/index.html, DIR/results.json)")
+    rep.add_argument("--out", required=True, help="directory to write (re-use to resume)")
+    rep.add_argument("--full", action="store_true", help="the paper's run times (2.5-20 s) "
+                     "and five initial states per case (about an hour on 2 cores; the "
+                     "default takes about 12 minutes)")
+    rep.add_argument("--workers", type=_positive_int, default=None,
+                     help="worker processes of the local Dask cluster (default: the number "
+                     "of cores)")
+    rep.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                     help="run on this Dask scheduler instead of a local cluster")
+    rep.add_argument("--quiet", action="store_true", help="no progress bar")
     plot = sub.add_parser("plot", help="figures from results (restitution: the paper's Figs. 4-5)")
     plot.add_argument("kind", choices=["restitution"], help="which figures")
     plot.add_argument("source", help="sweep directory or its results.csv")
@@ -171,6 +216,8 @@ def main(argv: list[str] | None = None) -> int:
         return _sweep(args)
     if args.command == "plot":
         return _plot(args)
+    if args.command == "reproduce":
+        return _reproduce(args)
     if args.command == "snapshot":
         run_h5 = Path(args.run_dir) / "run.h5"
         if not run_h5.is_file():

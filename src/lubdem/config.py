@@ -290,7 +290,52 @@ class DropTestConfig(_Strict):
         return self
 
 
-AnyScenario = Annotated[Union[ScenarioConfig, DropTestConfig], Field(discriminator="kind")]
+class SedimentTransportConfig(_Strict):
+    """Grains released in a channel of flowing fluid settle onto a smooth bed and are carried
+    along it (paper Sec. 4; ``lubdem.scenarios.sediment``).
+
+    The scenario builds the channel, its walls, the fluid grid and the grains itself: give
+    [fluid] (viscosity, density) and [contact] only, no [domain], [[walls]], [[particles]] or
+    [fluid.grid]. x runs downstream, y up; in 3D z spans the channel's width, periodic."""
+
+    kind: Literal["sediment_transport"]
+    material: str  # the grains' material (density)
+    wall_material: str  # the bed's (and the other walls') material
+    count: Annotated[int, Field(ge=1, le=100_000)] = 200
+    radius: PosFloat = 1e-3  # grain radius [m] (d = 2 mm)
+    inflow_velocity: PosFloat = 0.15  # uniform inflow at the left face [m/s]
+    channel_length: PosFloat = 0.4  # [m]
+    channel_height: PosFloat = 0.08  # [m]
+    channel_width: PosFloat = 0.02  # 3D only: periodic span across the flow [m]
+    release_lo: Annotated[list[float], Field(min_length=2, max_length=2)] = [0.02, 0.005]
+    release_size: PosFloat = 0.06  # side of the square release area [m]
+    cell_size: PosFloat = 0.005  # fluid cell edge, rounded to fit the channel [m]
+    top: Literal["free_slip", "no_slip"] = "free_slip"  # the fluid's top face
+    #: DEM steps per fluid step; default: the largest that keeps the fluid step below half
+    #: the drag relaxation time of a grain at the porosity clamp and below half the fluid's
+    #: explicit limit at the inflow speed
+    fluid_interval: Annotated[int, Field(ge=1)] | None = None
+    #: clump gap g_ref [m]; default 0.1 x radius (the default lubrication shell)
+    clump_gap: PosFloat | None = None
+    clump_time: PosFloat = 0.05  # T_ref: how long a gap must stay below g_ref [s]
+    sample_interval: PosFloat = 0.005  # time between clump samples [s]
+
+    @model_validator(mode="after")
+    def _release(self):
+        x0, y0 = self.release_lo
+        if x0 < 2 * self.radius or y0 < 0 or (x0 + self.release_size > self.channel_length
+                                              or y0 + self.release_size > self.channel_height):
+            raise ValueError(f"release square at {self.release_lo} of side {self.release_size} "
+                             f"m must lie inside the channel ({self.channel_length} x "
+                             f"{self.channel_height} m) and off the inlet wall")
+        return self
+
+
+AnyScenario = Annotated[Union[ScenarioConfig, DropTestConfig, SedimentTransportConfig],
+                        Field(discriminator="kind")]
+
+#: Scenarios that build their own particles (and, for the channel, domain, walls and grid).
+SELF_PLACING = ("drop_test", "sediment_transport")
 
 
 class Config(_Strict):
@@ -330,6 +375,19 @@ class Config(_Strict):
             need(self.scenario.wall_material, "scenario.wall_material")
             if next(m for m in self.materials if m.name == self.scenario.material).density is None:
                 raise ValueError(f"scenario: material '{self.scenario.material}' needs a density")
+        elif self.scenario.kind == "sediment_transport":
+            sc = self.scenario
+            if self.particles or self.walls or self.domain or (self.fluid and self.fluid.grid):
+                raise ValueError("scenario 'sediment_transport' builds its channel, grid and "
+                                 "grains itself: remove [domain], [[walls]], [[particles]] and "
+                                 "[fluid.grid]")
+            if self.fluid is None:
+                raise ValueError("scenario 'sediment_transport' needs a [fluid] section "
+                                 "(viscosity [Pa s], density [kg/m^3])")
+            need(sc.material, "scenario.material")
+            need(sc.wall_material, "scenario.wall_material")
+            if next(m for m in self.materials if m.name == sc.material).density is None:
+                raise ValueError(f"scenario: material '{sc.material}' needs a density")
         elif not self.particles:
             raise ValueError("missing [[particles]]: give at least one particle group")
         for k, g in enumerate(self.particles):
@@ -350,7 +408,7 @@ class Config(_Strict):
                              "(viscosity [Pa s], density [kg/m^3])")
         if lubricated:
             used = [g.material for g in self.particles]
-            if self.scenario.kind == "drop_test":
+            if self.scenario.kind in SELF_PLACING:
                 used.append(self.scenario.material)
             for name in used:
                 mat = next(m for m in self.materials if m.name == name)
@@ -453,7 +511,7 @@ def _first_error(exc: ValidationError, data: dict) -> str:
 
 
 _TAGS = {"kelvin_voigt", "lubrication_paper", "lubrication_rough", "plane", "box",
-         "granular", "collision", "drop_test"}
+         "granular", "collision", "drop_test", "sediment_transport"}
 
 
 def _is_tag(p) -> bool:

@@ -19,13 +19,24 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from lubdem.contact.dispatch import pair_law, param_row
+from lubdem.contact.dispatch import FILM_SLOT, pair_law, param_row
 
 #: Diagnostics of one evaluation: elastic energy stored in contacts [J], and the energy
 #: dissipated over the step by dashpots, lubrication and friction [J].
 DIAG_NAMES = ("elastic_energy", "dashpot_dissipation", "lubrication_dissipation",
               "friction_dissipation")
 NDIAG = 4
+
+
+@njit(cache=True, inline="always")
+def loop_geometry(dim, box_len):
+    """(zc, zf, lx, ly, lz, ix, iy, iz) for branch-free 2D/3D pair loops: the column the z
+    terms read (1 in 2D) and their weight zf (0 in 2D); the periodic lengths and their
+    inverses, 0 on a non-periodic axis so its minimum-image shift is exactly zero."""
+    lx, ly, lz = box_len[0], box_len[1], box_len[2]
+    return (min(2, dim - 1), 1.0 if dim == 3 else 0.0, lx, ly, lz,
+            1.0 / lx if lx > 0.0 else 0.0, 1.0 / ly if ly > 0.0 else 0.0,
+            1.0 / lz if lz > 0.0 else 0.0)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
@@ -53,12 +64,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     # Branch-free 2D/3D and periodicity inside the loops: in 2D the z terms read column 1 and
     # are weighted by zf = 0; a non-periodic axis has inv_len = 0, which makes its minimum-image
     # shift exactly zero.
-    zc = min(2, dim - 1)
-    zf = 1.0 if dim == 3 else 0.0
-    lx, ly, lz = box_len[0], box_len[1], box_len[2]
-    ix = 1.0 / lx if lx > 0.0 else 0.0
-    iy = 1.0 / ly if ly > 0.0 else 0.0
-    iz = 1.0 / lz if lz > 0.0 else 0.0
+    zc, zf, lx, ly, lz, ix, iy, iz = loop_geometry(dim, box_len)
     periodic = lx > 0.0 or ly > 0.0 or lz > 0.0
     for c in prange(nchunks):
         fb = fbuf[c]
@@ -108,13 +114,15 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
             vtz = rvz - vn * nz
             r_eff = ri * rj / (ri + rj)
             m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
-            fn, ftx, fty, ftz, e_el, p_d, p_l, p_f, s = pair_law(
+            fn, ftx, fty, ftz, e_el, p_d, p_l, p_f, s, j_film = pair_law(
                 model[ti, tj], h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt,
-                param_row(params, ti * ntypes + tj), (hist[k, 0], hist[k, 1], hist[k, 2], hist[k, 3]))
+                param_row(params, ti * ntypes + tj), (hist[k, 0], hist[k, 1], hist[k, 2], hist[k, 3],
+                                                      hist[k, FILM_SLOT]))
             hist[k, 0] = s[0]
             hist[k, 1] = s[1]
             hist[k, 2] = s[2]
             hist[k, 3] = s[3]
+            hist[k, FILM_SLOT] = j_film
             fx = -fn * nx + ftx
             fy = -fn * ny + fty
             fz = -fn * nz + ftz
@@ -165,14 +173,16 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
             vtx = rvx - vn * nx
             vty = rvy - vn * ny
             vtz = rvz - vn * nz
-            fn, ftx, fty, ftz, e_el, p_d, p_l, p_f, s = pair_law(
+            fn, ftx, fty, ftz, e_el, p_d, p_l, p_f, s, j_film = pair_law(
                 model[ti, tw], h, nx, ny, nz, vn, vtx, vty, vtz, radius[i], mass[i], dt,
                 param_row(params, ti * ntypes + tw),
-                (wall_hist[kw, 0], wall_hist[kw, 1], wall_hist[kw, 2], wall_hist[kw, 3]))
+                (wall_hist[kw, 0], wall_hist[kw, 1], wall_hist[kw, 2], wall_hist[kw, 3],
+                 wall_hist[kw, FILM_SLOT]))
             wall_hist[kw, 0] = s[0]
             wall_hist[kw, 1] = s[1]
             wall_hist[kw, 2] = s[2]
             wall_hist[kw, 3] = s[3]
+            wall_hist[kw, FILM_SLOT] = j_film
             fb[i, 0] += -fn * nx + ftx
             fb[i, 1] += -fn * ny + fty
             fb[i, 2] += -fn * nz + ftz
@@ -189,6 +199,51 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
             diag[c, 1] = loss_dash
             diag[c, 2] = loss_lub
             diag[c, 3] = loss_fric
+
+
+@njit(cache=True, error_model="numpy")
+def film_work(x, v, pairs, npairs, hist, wall_pairs, nwall, wall_hist, wall_normal,
+              wall_velocity, box_len):
+    """Energy [J] the film forces of the last evaluation take from the relative motion, at
+    the velocities v after its closing kick: the sum of J v_n over pairs and wall candidates
+    with a film impulse J = hist[k, FILM_SLOT] [N s] (> 0 repulsive), v_n the approach speed.
+
+    A force F evaluated at t_n+1 acts over the kick interval [t_n+1 - dt/2, t_n+1 + dt/2],
+    and a kick changes kinetic energy by exactly F dt/2 . (v_before + v_after)/2, so the two
+    half kicks add up to J . v(t_n+1): exact for the scheme whatever the film's stiffness,
+    where an estimate from the predictor velocity is not once the film relaxes the motion
+    within a step (c dt / m* > 1). Normal forces exert no torque: the spin does not enter.
+    Positions are those of the evaluation (the kick does not move them)."""
+    zc, zf, lx, ly, lz, ix, iy, iz = loop_geometry(x.shape[1], box_len)
+    total = 0.0
+    for k in range(npairs):
+        jf = hist[k, FILM_SLOT]
+        if jf == 0.0:
+            continue
+        i = pairs[k, 0]
+        j = pairs[k, 1]
+        dx = x[j, 0] - x[i, 0]
+        dy = x[j, 1] - x[i, 1]
+        dz = (x[j, zc] - x[i, zc]) * zf
+        dx -= lx * np.rint(dx * ix)
+        dy -= ly * np.rint(dy * iy)
+        dz -= lz * np.rint(dz * iz)
+        inv_d = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
+        vn = ((v[i, 0] - v[j, 0]) * dx + (v[i, 1] - v[j, 1]) * dy
+              + (v[i, zc] - v[j, zc]) * zf * dz) * inv_d
+        total += jf * vn
+    for k in range(nwall):
+        jf = wall_hist[k, FILM_SLOT]
+        if jf == 0.0:
+            continue
+        i = wall_pairs[k, 0]
+        w = wall_pairs[k, 1]
+        # n points from the particle into the wall: -normal.
+        vn = -((v[i, 0] - wall_velocity[w, 0]) * wall_normal[w, 0]
+               + (v[i, 1] - wall_velocity[w, 1]) * wall_normal[w, 1]
+               + (v[i, zc] * zf - wall_velocity[w, 2]) * wall_normal[w, 2])
+        total += jf * vn
+    return total
 
 
 @njit(cache=True)

@@ -41,6 +41,14 @@ def particle_fields(p) -> dict[str, np.ndarray]:
             "angular_velocity": p.omega, "force": p.force}
 
 
+def series_row(sim, scenario) -> dict[str, float]:
+    """One run.h5 time-series row: the energies, then the scenario's own columns."""
+    row = energy_row(sim)
+    if hasattr(scenario, "series_row"):
+        row.update(scenario.series_row(sim))
+    return row
+
+
 def write_json_atomic(path: Path, data: dict) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
@@ -209,7 +217,7 @@ class _Run:
                     if state.step % health.CHECK_STEPS == 0:
                         self.check()
                     if o.series_every(state.time) or done:
-                        o.rf.append_series(**energy_row(sim))
+                        o.rf.append_series(**series_row(sim, self.scenario))
                     if o.frame_every(state.time) or done:
                         self.check()
                         o.write_frame(state)
@@ -294,7 +302,7 @@ def run_config(cfg: Config, out_dir: str | Path, *, config_text: str = "",
     outputs = _Outputs(out, rf, pvd, *_schedules(cfg, state.time), fluid, fluid_pvd)
     run = _Run(cfg, config_text, sim, scenario, outputs, state.time + cfg.run.duration)
     run.check()
-    rf.append_series(**energy_row(sim))
+    rf.append_series(**series_row(sim, scenario))
     outputs.write_frame(state)
     return run.execute(progress)
 

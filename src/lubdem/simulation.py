@@ -16,8 +16,9 @@ import numba
 import numpy as np
 
 from lubdem import health
+from lubdem.contact.dispatch import LUBRICATION_PAPER, LUBRICATION_ROUGH
 from lubdem.forces import (DIAG_NAMES, NDIAG, add_chunks_and_kick, add_chunks_and_kick_parallel,
-                           chunk_bounds, contact_forces)
+                           chunk_bounds, contact_forces, film_work)
 from lubdem.integrate import (add_acceleration, add_acceleration_parallel, advance,
                               advance_parallel)
 from lubdem.materials import ContactTables, collision_time
@@ -67,6 +68,12 @@ class System:
     #: flight, such as the drop test's fall); None: always ``dt``. Each such step is further
     #: limited to move nothing more than ``FLIGHT_STEP_SKIN`` of the skin.
     flight_dt: float | None = None
+
+    @property
+    def has_film(self) -> bool:
+        """Whether a lubricated model acts between any pair of types (its film forces' loss
+        is booked after each kick: ``forces.film_work``)."""
+        return bool(np.isin(self.tables.model, (LUBRICATION_PAPER, LUBRICATION_ROUGH)).any())
 
     @property
     def gravity(self) -> np.ndarray:
@@ -189,6 +196,7 @@ class Simulation:
         self._fbuf = np.zeros((nchunks, p.n, 3))
         self._tbuf = np.zeros((nchunks, p.n, 3))
         self._diag = np.zeros((nchunks, NDIAG)) if self.system.track_energy else None
+        self._film_booking = self.system.track_energy and self.system.has_film
         self._v_pred = np.empty_like(p.v)
         self._w_pred = np.empty_like(p.omega)
 
@@ -271,6 +279,11 @@ class Simulation:
                                  FLIGHT_REBUILD_MARGIN if flight else 1.0):
             self._rebuild()
         self.compute_forces(self._v_pred, self._w_pred, kick=half)
+        if self._film_booking:
+            pl = s.pairs
+            self.diagnostics["lubrication_dissipation"] += film_work(
+                p.x, p.v, pl.pairs, pl.npairs, pl.hist, pl.wall_pairs, pl.nwall, pl.wall_hist,
+                w.normal, w.velocity, self._box_len)
         for key in ENERGY_KEYS:
             s.energy[key] += self.diagnostics[key]
         for obs in self.observers:

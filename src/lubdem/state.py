@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
+from numba import njit
 
 #: Moment of inertia factor of a solid sphere, I = (2/5) m r^2.
 SPHERE_INERTIA_FACTOR = 0.4
@@ -104,9 +105,7 @@ class ParticleState:
 
     def kinetic_energy(self) -> tuple[float, float]:
         """(translational, rotational) kinetic energy [J]."""
-        et = 0.5 * float(np.sum(self.mass * np.sum(self.v**2, axis=1)))
-        er = 0.5 * float(np.sum(self.inertia * np.sum(self.omega**2, axis=1)))
-        return et, er
+        return kinetic_energies(self.mass, self.inertia, self.v, self.omega)
 
     def momentum(self) -> np.ndarray:
         return np.sum(self.mass[:, None] * self.v, axis=0)
@@ -119,3 +118,20 @@ class ParticleState:
     @classmethod
     def from_dict(cls, d: dict) -> "ParticleState":
         return cls(dim=int(d["dim"]), **{k: np.asarray(d[k]).copy() for k in d if k != "dim"})
+
+
+@njit(cache=True)
+def kinetic_energies(mass, inertia, v, omega):
+    """(translational, rotational) kinetic energy [J] of particles with mass [kg], inertia
+    [kg m^2], v (n, dim) [m/s] and omega (n, 3) [rad/s]; one pass, no temporaries (scenarios
+    call it every step)."""
+    et = 0.0
+    er = 0.0
+    for i in range(v.shape[0]):
+        s = 0.0
+        for a in range(v.shape[1]):
+            s += v[i, a] * v[i, a]
+        et += mass[i] * s
+        w = omega[i, 0] * omega[i, 0] + omega[i, 1] * omega[i, 1] + omega[i, 2] * omega[i, 2]
+        er += inertia[i] * w
+    return 0.5 * et, 0.5 * er

@@ -26,4 +26,44 @@ def energy_row(sim) -> dict[str, float]:
         "elastic_energy": sim.diagnostics["elastic_energy"],
     }
     row.update({k: float(v) for k, v in sim.state.energy.items()})
+    for prov in sim.system.providers:  # work of non-contact forces that book it [J]
+        row.update({k: float(v) for k, v in getattr(prov, "work", {}).items()})
     return row
+
+
+#: Terms of the energy budget (physics.md sec. 8), as keys of ``energy_budget``'s result.
+BUDGET_TERMS = ("kinetic", "potential", "elastic", "drag_work", "pressure_work",
+                "lubrication_dissipation", "dashpot_dissipation", "friction_dissipation",
+                "outlet_energy")
+
+
+def energy_budget(start: dict, end: dict, outlet_energy: float = 0.0) -> dict[str, float]:
+    """The energy budget between two ``energy_row`` rows [J]:
+
+        dKE + dPE + dE_elastic = W_drag + W_pressure - D_lub - D_dashpot - D_friction - E_out
+
+    KE is translational plus rotational; ``outlet_energy`` E_out the kinetic plus potential
+    energy of the particles removed in between. Returns the changes and works (keys
+    ``BUDGET_TERMS``), ``residual`` (left minus right side) and ``relative_residual``
+    (residual over the sum of the absolute terms)."""
+    def delta(key):
+        return float(end.get(key, 0.0)) - float(start.get(key, 0.0))
+
+    terms = {
+        "kinetic": delta("kinetic_energy") + delta("rotational_energy"),
+        "potential": delta("potential_energy"),
+        "elastic": delta("elastic_energy"),
+        "drag_work": delta("drag_work"),
+        "pressure_work": delta("pressure_work"),
+        "lubrication_dissipation": delta("lubrication_dissipation"),
+        "dashpot_dissipation": delta("dashpot_dissipation"),
+        "friction_dissipation": delta("friction_dissipation"),
+        "outlet_energy": float(outlet_energy),
+    }
+    left = terms["kinetic"] + terms["potential"] + terms["elastic"]
+    right = (terms["drag_work"] + terms["pressure_work"] - terms["lubrication_dissipation"]
+             - terms["dashpot_dissipation"] - terms["friction_dissipation"]
+             - terms["outlet_energy"])
+    scale = sum(abs(v) for v in terms.values())
+    return {**terms, "residual": left - right,
+            "relative_residual": (left - right) / scale if scale > 0 else 0.0}

@@ -76,3 +76,20 @@ def critical_stokes_from_points(stokes, restitution) -> float:
         return math.nan
     lo, hi = st[stuck[-1]], st[stuck[-1] + 1]
     return math.sqrt(lo * hi)
+
+
+def critical_stokes_by_model(rows: list[dict]) -> dict[str, dict]:
+    """Per contact model of drop-test rows (``plotting.drop_test_rows``): ``measured``, St_c
+    bracketed by the points (NaN if they do not bracket it), ``closed_form`` and
+    ``rebounds``: "all", "none" or "some" of the points rebound."""
+    out = {}
+    for model in sorted({r["contact_model"] for r in rows}):
+        mine = [r for r in rows if r["contact_model"] == model]
+        e = [r["e"] for r in mine]
+        out[model] = {
+            "measured": critical_stokes_from_points([r["stokes_number"] for r in mine], e),
+            "closed_form": float(mine[0]["critical_stokes_theory"]),
+            "rebounds": "all" if all(v > 0 for v in e) else
+                        ("none" if not any(v > 0 for v in e) else "some"),
+        }
+    return out

@@ -14,7 +14,8 @@ h [m] surface gap (< 0 overlap); n unit normal from i to j; vn [m/s] approach sp
 approaching); v_t [m/s] tangential velocity of i's contact point relative to j's; r_eff [m],
 m_eff [kg] reduced radius and mass; dt [s] time step (for implicit per-pair integration);
 p the pair type's parameter row as a PARAM_SLOTS-tuple; s the pair's history as a
-HIST_SIZE-tuple, returned updated as s_new (zeros once the pair no longer interacts).
+HIST_SIZE-tuple, its slots 0-3 returned updated as the 4-tuple s_new (zeros once the pair no
+longer interacts); ``pair_law`` adds the film impulse, slot FILM_SLOT, as its own last output.
 Tuples rather than array views keep the inlined law free of reference counting in the loop.
 Outputs: fn [N] normal force (> 0 repulsive), f_t [N] tangential force on i, elastic energy
 stored in the contact [J] and the energy dissipated over this step [J] by mechanism (for
@@ -33,8 +34,10 @@ LUBRICATION_PAPER = 1
 LUBRICATION_ROUGH = 2
 
 #: History slots per pair: 0-2 the tangential spring (x, y, z) [m]; 3 the normal law's own
-#: state (Kelvin-Voigt: the dashpot's sub-step bookkeeping, see kelvin_voigt.py).
-HIST_SIZE = 4
+#: state (Kelvin-Voigt: the dashpot's sub-step bookkeeping, see kelvin_voigt.py); 4 the film
+#: impulse of the last step [N s] (lubricated models, for their energy booking).
+HIST_SIZE = 5
+FILM_SLOT = 4
 
 
 #: Parameter columns a model may use (the width of the parameter tables).
@@ -46,14 +49,16 @@ def pair_law(model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
     """Models combine small laws: a film force (lubricated models only) plus the solid
     Kelvin-Voigt contact, whose code is shared so the loop inlines it once."""
     f_film = 0.0
-    loss_film = 0.0
     if model == LUBRICATION_PAPER:
-        f_film, loss_film = paper_film_force(h, vn, r_eff, m_eff, dt, p)
+        f_film = paper_film_force(h, vn, r_eff, m_eff, dt, p)
     elif model == LUBRICATION_ROUGH:
-        f_film, loss_film = rough_film_force(h, vn, r_eff, m_eff, dt, p)
-    fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_new = kelvin_voigt_pair(
+        f_film = rough_film_force(h, vn, r_eff, m_eff, dt, p)
+    fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_kv = kelvin_voigt_pair(
         h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
-    return fn + f_film, ftx, fty, ftz, e_el, l_d, l_l + loss_film, l_f, s_new
+    # Slots 0-3 as a tuple, the film impulse (slot FILM_SLOT) apart: building one 5-tuple
+    # from the solid law's 4-tuple here trips Numba's parfor array analysis in the calling
+    # loop. The film's loss is booked after the kick from that impulse (forces.film_work).
+    return fn + f_film, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_kv, f_film * dt
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -25,6 +25,10 @@ regularised force whatever dt. A purely dissipative force cannot reverse the rel
 motion, so |J| is capped at m* |v_n|; this is what stops the unregularised approach at
 h_0 exp(-St) instead of letting one step cross the last gap.
 
+Energy: the film's loss is booked after the step's closing kick, as J v_n(t_n+1), from the
+impulse J the loop stores in the pair's history (``forces.film_work``): exact for the scheme
+even when the film relaxes the motion within a step, where J times the predictor v_n is not.
+
 Parameter row: the Kelvin-Voigt columns (``kelvin_voigt.K_N`` ... ``FRICTION``, the latter
 holding the wet friction) and the columns below. The film forces here combine with the solid
 contact of ``kelvin_voigt.kelvin_voigt_pair`` in ``dispatch.pair_law``.
@@ -116,19 +120,20 @@ def rough_film_integral(h_start, h_end, h0, hm):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def film_impulse_force(film, vn, r_eff, m_eff, dt, p):
-    """(F_lub [N], loss over the step [J]) from the film integral over the kick interval."""
+    """F_lub [N] from the film integral over the kick interval. Its energy loss is booked
+    after the kick, from the impulse F dt the loop stores (``forces.film_work``)."""
     impulse = 6.0 * math.pi * p[VISCOSITY] * r_eff * r_eff * film
     cap = m_eff * abs(vn)
     if impulse > cap:
         impulse = cap
     elif impulse < -cap:
         impulse = -cap
-    return impulse / dt, impulse * vn
+    return impulse / dt
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def paper_film_force(h, vn, r_eff, m_eff, dt, p):
-    """Film force with an explicit cut-off h_c = cutoff_ratio R*: (F_lub [N], loss [J])."""
+    """Film force with an explicit cut-off h_c = cutoff_ratio R* [N]."""
     half = 0.5 * vn * dt
     film = paper_film_integral(h + half, h - half, p[SHELL_GAP], p[FLOOR_RATIO] * r_eff)
     return film_impulse_force(film, vn, r_eff, m_eff, dt, p)
@@ -136,7 +141,7 @@ def paper_film_force(h, vn, r_eff, m_eff, dt, p):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def rough_film_force(h, vn, r_eff, m_eff, dt, p):
-    """Film force frozen below h_min = roughness_ratio R*: (F_lub [N], loss [J])."""
+    """Film force frozen below h_min = roughness_ratio R* [N]."""
     half = 0.5 * vn * dt
     film = rough_film_integral(h + half, h - half, p[SHELL_GAP], p[FLOOR_RATIO] * r_eff)
     return film_impulse_force(film, vn, r_eff, m_eff, dt, p)

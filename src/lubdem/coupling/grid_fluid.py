@@ -45,6 +45,11 @@ hydrostatic part) it also gets the explicit buoyancy -rho_f V_j g, with ``"total
 hydrostatic gradient is in grad p and nothing is added. g is the solver's ``gravity``: give
 it the same g as the particles' ``Gravity``.
 
+Work (for energy budgets): ``work`` holds the work done on the particles by the drag
+(``drag_work``) and by the pressure and buoyancy (``pressure_work``) [J], by the trapezoidal
+rule over the DEM steps on the power F . v at each call's (predictor) velocities; to second
+order in dt this is what the held forces add to the particles' kinetic energy.
+
 One-way coupling (``two_way=False``): the fluid is solved as if the particles were not there
 (porosity 1, no drag), and the particles feel drag and pressure of that undisturbed fluid.
 Fluid torque on the particles is not modelled.
@@ -139,7 +144,10 @@ class GridFluid:
         self.exchanges = 0
         self.start_time: float | None = None  # DEM time of the first call [s]
         self._held_ids = np.zeros(0, dtype=np.int64)
-        self._held_force = np.zeros((0, self.grid.dim))
+        self._held = np.zeros((0, 2, self.grid.dim))  # per particle: drag, pressure [N]
+        self._held_drag = self._held_pressure = self._held_total = np.zeros((0, self.grid.dim))
+        self.work = {"drag_work": 0.0, "pressure_work": 0.0}  # on the particles [J]
+        self._power: tuple[float, float] | None = None  # at the last call [W]
 
     @property
     def fluid_dt(self) -> float:
@@ -166,7 +174,14 @@ class GridFluid:
             )
         if k == due:
             self.exchange(state, v, t)
-        force += self._held_for(state.id)
+        self._held_for(state.id)
+        force += self._held_total
+        v = np.ascontiguousarray(v)
+        power = (float(np.vdot(self._held_drag, v)), float(np.vdot(self._held_pressure, v)))
+        if self._power is not None:
+            for c, key in enumerate(("drag_work", "pressure_work")):
+                self.work[key] += 0.5 * self.dt * (self._power[c] + power[c])
+        self._power = power
 
     # ---- the exchange --------------------------------------------------------------------
 
@@ -237,13 +252,13 @@ class GridFluid:
             drag += np.sum(k_jc[..., None] * (upc - v[:, None, :]), axis=1)
 
         grad_p = solver.pressure_gradient(new, total=solver.pressure_mode == "total")
-        fluid_force_p = drag - vol[:, None] * interpolate(w, grad_p)
+        pressure_force = -vol[:, None] * interpolate(w, grad_p)
         if solver.pressure_mode == "dynamic":
-            fluid_force_p -= rho * vol[:, None] * solver.gravity[None, :]
+            pressure_force -= rho * vol[:, None] * solver.gravity[None, :]
 
         self.state = new
         self._held_ids = particles.id.copy()
-        self._held_force = fluid_force_p
+        self._set_held(np.stack([drag, pressure_force], axis=1))
         self.exchanges += 1
         self.info = CouplingInfo(time=t, fluid=step, clamped_cells=por.clamped_cells,
                                  min_raw_porosity=por.min_raw, fluid_force=fluid_force,
@@ -312,22 +327,30 @@ class GridFluid:
         return out
 
     def _held_for(self, ids: np.ndarray) -> np.ndarray:
-        """Held fluid forces in the rows of ``ids``; particles unknown at the last exchange
-        get none until the next."""
+        """Held fluid forces (n, 2, dim) (drag, pressure) in the rows of ``ids``; particles
+        unknown at the last exchange get none until the next."""
         if np.array_equal(ids, self._held_ids):
-            return self._held_force
+            return self._held
         order = np.argsort(self._held_ids)
         sorted_ids = self._held_ids[order]
         pos = np.searchsorted(sorted_ids, ids)
         pos = np.clip(pos, 0, max(sorted_ids.size - 1, 0))
-        out = np.zeros((ids.size, self.grid.dim))
+        out = np.zeros((ids.size, 2, self.grid.dim))
         if sorted_ids.size:
             found = sorted_ids[pos] == ids
-            out[found] = self._held_force[order[pos[found]]]
+            out[found] = self._held[order[pos[found]]]
         # Keep the forces in the new row order (after a re-sort or a removal), so the next
         # calls take the fast path above.
-        self._held_ids, self._held_force = ids.copy(), out
+        self._held_ids = ids.copy()
+        self._set_held(out)
         return out
+
+    def _set_held(self, held: np.ndarray) -> None:
+        """Hold (n, 2, dim) forces, with contiguous copies of the parts and their sum."""
+        self._held = held
+        self._held_drag = np.ascontiguousarray(held[:, 0])
+        self._held_pressure = np.ascontiguousarray(held[:, 1])
+        self._held_total = self._held_drag + self._held_pressure
 
     # ---- fields and restart --------------------------------------------------------------
 
@@ -348,7 +371,10 @@ class GridFluid:
         exchange count and the schedule's start (``from_dict`` restores it bit for bit)."""
         out = {} if self.state is None else {f"fluid/{k}": v
                                              for k, v in self.state.to_dict().items()}
-        out.update({"held_ids": self._held_ids.copy(), "held_force": self._held_force.copy(),
+        out.update({"held_ids": self._held_ids.copy(), "held": self._held.copy(),
+                    "work": np.array([self.work["drag_work"], self.work["pressure_work"]]),
+                    "power": np.array(self._power if self._power is not None
+                                      else (np.nan, np.nan)),
                     "exchanges": np.int64(self.exchanges),
                     "start_time": np.float64(np.nan if self.start_time is None
                                              else self.start_time)})
@@ -359,8 +385,11 @@ class GridFluid:
         fluid = {k.split("/", 1)[1]: v for k, v in data.items() if k.startswith("fluid/")}
         self.state = FluidState.from_dict(fluid) if fluid else None
         self._held_ids = np.array(data["held_ids"], dtype=np.int64)
-        self._held_force = np.array(data["held_force"], dtype=np.float64).reshape(
-            -1, self.grid.dim)
+        self._set_held(np.array(data["held"], dtype=np.float64).reshape(-1, 2, self.grid.dim))
+        work = np.asarray(data["work"], float)
+        self.work = {"drag_work": float(work[0]), "pressure_work": float(work[1])}
+        power = np.asarray(data["power"], float)
+        self._power = None if np.isnan(power).any() else (float(power[0]), float(power[1]))
         self.exchanges = int(data["exchanges"])
         start = float(data["start_time"])
         self.start_time = None if np.isnan(start) else start

@@ -163,7 +163,8 @@ def write_grid_vtr(path: str | os.PathLike, nodes: list[np.ndarray],
     data = {}
     for name, arr in cell_data.items():
         a = np.asarray(arr, dtype=np.float64)
-        vector = a.ndim == len(nodes) + 1
+        # A 2D grid's fields are (nx, ny[, 2]) whether or not its layer's nodes are given.
+        vector = a.size != int(np.prod(shape))
         a = a.reshape(*shape, a.shape[-1]) if vector else a.reshape(shape)
         if vector:
             comps = [a[..., c] for c in range(a.shape[-1])]

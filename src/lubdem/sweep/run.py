@@ -26,8 +26,12 @@ from lubdem.sweep.results import write_results
 from lubdem.sweep.spec import Point, Sweep
 
 
+#: Offset between the progress labels of the points of successive sweeps in one run.
+POINT_STRIDE = 1_000_000
+
+
 def _attempt(topic: str, directory: str, index: int, params: dict, config: dict,
-             fingerprint: str) -> dict:
+             fingerprint: str, label_offset: int = 0) -> dict:
     """The task: run the point, telling the client when it starts and stops (for the
     progress bar's running count)."""
     from distributed import get_worker
@@ -36,11 +40,12 @@ def _attempt(topic: str, directory: str, index: int, params: dict, config: dict,
     if done is not None:  # an earlier attempt committed it, then its worker died
         return done
     worker = get_worker()
-    worker.log_event(topic, {"point": index, "running": True})
+    label = label_offset + index
+    worker.log_event(topic, {"point": label, "running": True})
     try:
         return run_point(directory, index, params, config, fingerprint)
     finally:
-        worker.log_event(topic, {"point": index, "running": False})
+        worker.log_event(topic, {"point": label, "running": False})
 
 
 def _watch(client, topic: str, keys: dict[str, int], bar: Progress) -> None:
@@ -68,54 +73,76 @@ def run_sweep(sweep: Sweep, points: list[Point], out: str | Path, *, scheduler=N
     or on a LocalCluster of ``workers`` processes (default: one per core, at most one per
     point to run); returns one row per point (see ``results.py``). Raises
     ``cluster.ClusterError`` if the cluster cannot be set up or reached."""
+    return run_sweeps([(sweep, points, out)], scheduler=scheduler, workers=workers,
+                      progress=progress)[0]
+
+
+def run_sweeps(jobs: list[tuple[Sweep, list[Point], str | Path]], *, scheduler=None,
+               workers: int | None = None, progress: bool = True) -> list[list[dict]]:
+    """``run_sweep`` for several sweeps at once, their points sharing one cluster (submitted
+    in the order given: put the longest points first); one list of rows per sweep."""
     check_target(scheduler, workers)
-    out = Path(out)
-    (out / POINTS).mkdir(parents=True, exist_ok=True)
-    if sweep.source:
-        (out / "sweep.toml").write_text(sweep.source)
-    rows: dict[int, dict] = {}
-    todo = []
-    for pt in points:
-        row = {"point": pt.index, "run_dir": f"{POINTS}/{pt.name}", "params": pt.params}
-        done = finished(out, pt)
-        if done is not None:
-            rows[pt.index] = {**row, "status": "ok", "error": "", "summary": done}
-        else:
-            rows[pt.index] = {**row, "status": "pending", "error": "", "summary": {}}
-            todo.append(pt)
+    tables: list[dict[int, dict]] = []
+    todo: list[tuple[int, Point]] = []
+    savers = []
+    for j, (sweep, points, out) in enumerate(jobs):
+        out = Path(out)
+        (out / POINTS).mkdir(parents=True, exist_ok=True)
+        if sweep.source:
+            (out / "sweep.toml").write_text(sweep.source)
+        rows: dict[int, dict] = {}
+        for pt in points:
+            row = {"point": pt.index, "run_dir": f"{POINTS}/{pt.name}", "params": pt.params}
+            done = finished(out, pt)
+            if done is not None:
+                rows[pt.index] = {**row, "status": "ok", "error": "", "summary": done}
+            else:
+                rows[pt.index] = {**row, "status": "pending", "error": "", "summary": {}}
+                todo.append((j, pt))
+        tables.append(rows)
 
-    def save():
-        write_results(out / "results.csv", sweep.columns, [rows[k] for k in sorted(rows)])
+        def save(rows=rows, out=out, columns=sweep.columns):
+            write_results(out / "results.csv", columns, [rows[k] for k in sorted(rows)])
 
-    save()
+        save()
+        savers.append(save)
+
+    def result():
+        return [[rows[k] for k in sorted(rows)] for rows in tables]
+
     if not todo:
-        return [rows[k] for k in sorted(rows)]
+        return result()
     if scheduler is None and workers is None:
         workers = min(os.cpu_count() or 1, len(todo))
     from distributed import as_completed
 
+    total = sum(len(points) for _, points, _ in jobs)
     with connect(scheduler, workers) as client:
-        bar = Progress(len(points), len(points) - len(todo), enabled=progress)
+        bar = Progress(total, total - len(todo), enabled=progress)
         topic = f"lubdem-sweep-{uuid.uuid4().hex}"  # this run's events only
-        _watch(client, topic, {f"{topic}-{pt.name}": pt.index for pt in todo}, bar)
-        futures = {client.submit(_attempt, topic, str(point_dir(out, pt)), pt.index,
-                                 pt.params, pt.config, pt.fingerprint,
-                                 key=f"{topic}-{pt.name}"): pt for pt in todo}
+        tag = {f"{topic}-{j}-{pt.name}": j * POINT_STRIDE + pt.index for j, pt in todo}
+        _watch(client, topic, tag, bar)
+        futures = {}
+        for j, pt in todo:
+            directory = point_dir(Path(jobs[j][2]), pt)
+            futures[client.submit(_attempt, topic, str(directory), pt.index, pt.params,
+                                  pt.config, pt.fingerprint, j * POINT_STRIDE,
+                                  key=f"{topic}-{j}-{pt.name}")] = (j, pt)
         try:
             for fut in as_completed(futures):
-                pt = futures.pop(fut)
+                j, pt = futures.pop(fut)
+                directory = point_dir(Path(jobs[j][2]), pt)
                 try:
                     res = fut.result()
                 except Exception as exc:  # the cluster's error: a worker kept dying, ...
-                    res = committed(point_dir(out, pt), pt.fingerprint) or record_failure(
-                        point_dir(out, pt), pt.index, pt.params, pt.fingerprint,
-                        _one_line(exc))
+                    res = committed(directory, pt.fingerprint) or record_failure(
+                        directory, pt.index, pt.params, pt.fingerprint, _one_line(exc))
                 # Released, or the scheduler would run the point again if the worker holding
                 # its (already committed) result died.
                 fut.release()
-                rows[pt.index].update(status=res["status"], error=res["error"],
-                                      summary=res["summary"])
-                save()
+                tables[j][pt.index].update(status=res["status"], error=res["error"],
+                                           summary=res["summary"])
+                savers[j]()
                 bar.finished(res["status"] == "ok")
         except BaseException:  # Ctrl-C: stop the remaining points before leaving
             client.cancel(list(futures))
@@ -124,7 +151,7 @@ def run_sweep(sweep: Sweep, points: list[Point], out: str | Path, *, scheduler=N
             client.unsubscribe_topic(topic)
             client.unsubscribe_topic("all")
             bar.close()
-    return [rows[k] for k in sorted(rows)]
+    return result()
 
 
 def _one_line(exc: BaseException) -> str:

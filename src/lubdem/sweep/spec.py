@@ -252,10 +252,16 @@ def load_sweep(path: str | Path) -> tuple[Sweep, list[Point]]:
         raise ConfigError(f"{path}: invalid TOML: {exc}") from None
     sweep = parse_sweep(data, path.parent, text)
     points = sweep.points()
+    check_points(points)
+    return sweep, points
+
+
+def check_points(points: list[Point]) -> None:
+    """Validate every point's config up front (sets ``Point.parsed``). Raises ConfigError
+    naming the point."""
     for pt in points:
         try:
             pt.parsed = parse_config(pt.config)
         except ConfigError as exc:
             label = ", ".join(f"{k} = {v!r}" for k, v in pt.params.items())
             raise ConfigError(f"point {pt.index} ({label}): {exc}") from None
-    return sweep, points

@@ -1,0 +1,97 @@
+"""``lubdem reproduce``: the paper's two studies in one command, and a report.
+
+Runs the drop-test sweep (``drop_sweep.toml``: Sec. 3, Figs. 4-5) and the sediment matrix
+(``sediment_matrix.toml``: Sec. 4, Figs. 7-17) on one Dask cluster, then writes
+
+    DIR/drop_sweep/, DIR/sediment/   the two sweep directories (results.csv, points/)
+    DIR/figures/*.png, *.gif         every figure and the animation
+    DIR/results.json                 the headline numbers (``report.headline``)
+    DIR/index.html                   figures, lubdem beside the paper and the experiments,
+                                     and notes on each difference
+
+Default settings: every sediment run 2.5 s (the paper's Figs. 14-16) with ``DEFAULT_SEEDS``
+initial states. ``full=True``: the paper's run time of each case (``PAPER_DURATION``) and
+``FULL_SEEDS`` initial states. Rerunning resumes: finished points are kept.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+from lubdem.sweep.run import run_sweeps
+from lubdem.sweep.spec import Point, Sweep, check_points, parse_sweep
+
+DROP_SWEEP = "drop_sweep.toml"
+SEDIMENT_MATRIX = "sediment_matrix.toml"
+DEFAULT_SEEDS = (1, 2)
+FULL_SEEDS = (1, 2, 3, 4, 5)
+
+
+def paper_duration(viscosity: float, inflow: float) -> float:
+    """The paper's run time [s] of a case (captions of Figs. 7-11, 14-16): 2.5 s at the
+    faster inflow, 7 s at 0.15 m/s, 20 s at 0.15 m/s in the most viscous fluid."""
+    if inflow > 0.2:
+        return 2.5
+    return 20.0 if viscosity >= 0.02 else 7.0
+
+
+def study_text(name: str) -> str:
+    """The text of one of the packaged sweep files."""
+    return resources.files(__name__).joinpath(name).read_text(encoding="utf-8")
+
+
+def studies(*, full: bool = False, durations=None, sediment_vary: dict | None = None,
+            drop_vary: dict | None = None) -> dict[str, tuple[Sweep, list[Point]]]:
+    """The two sweeps, validated: {"drop_sweep": ..., "sediment": ...}. ``durations`` (a
+    function of viscosity and inflow, or a number [s]) overrides the run times;
+    ``sediment_vary`` and ``drop_vary`` replace axes of the sweep files' [vary] tables
+    (tests use them to shrink the studies)."""
+    drop_text = study_text(DROP_SWEEP)
+    data = tomllib.loads(drop_text)
+    data["vary"].update(drop_vary or {})
+    drop = parse_sweep(data, source=drop_text)
+    sed_text = study_text(SEDIMENT_MATRIX)
+    data = tomllib.loads(sed_text)
+    data["vary"]["run.seed"] = list(FULL_SEEDS if full else DEFAULT_SEEDS)
+    data["vary"].update(sediment_vary or {})
+    sediment = parse_sweep(data, source=sed_text)
+    sed_points = sediment.points()
+    if durations is None and full:
+        durations = paper_duration
+    if durations is not None:
+        for pt in sed_points:
+            cfg = pt.config
+            cfg["run"] = copy.deepcopy(cfg["run"])
+            cfg["run"]["duration"] = float(
+                durations(cfg["fluid"]["viscosity"], cfg["scenario"]["inflow_velocity"])
+                if callable(durations) else durations)
+    out = {"drop_sweep": (drop, drop.points()), "sediment": (sediment, sed_points)}
+    for _, points in out.values():
+        check_points(points)
+    return out
+
+
+def reproduce(out: str | Path, *, full: bool = False, workers: int | None = None,
+              scheduler=None, progress: bool = True, **overrides) -> dict:
+    """Run both studies into ``out`` and write the report; returns the headline numbers
+    (results.json). ``overrides`` go to ``studies``."""
+    from lubdem.reproduce.report import write_report
+
+    out = Path(out)
+    t0 = time.perf_counter()
+    jobs = studies(full=full, **overrides)
+    sed_sweep, sed_points = jobs["sediment"]
+    drop_sweep, drop_points = jobs["drop_sweep"]
+    # Longest first, so the short drop tests fill the cores at the end.
+    sed_points = sorted(sed_points, key=lambda p: (-p.config["run"]["duration"],
+                                                   -p.config["fluid"]["viscosity"],
+                                                   -p.config["scenario"]["count"]))
+    run_sweeps([(sed_sweep, sed_points, out / "sediment"),
+                (drop_sweep, drop_points, out / "drop_sweep")],
+               scheduler=scheduler, workers=workers, progress=progress)
+    return write_report(out, mode="full" if full else "default",
+                        run_time=time.perf_counter() - t0, progress=progress)

@@ -1,0 +1,294 @@
+"""The reproduction report: figures, ``results.json`` and ``index.html`` from the two sweep
+directories that ``lubdem.reproduce.reproduce`` fills (they can also be rebuilt alone:
+``write_report(DIR)``)."""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+from pathlib import Path
+
+from lubdem import __version__
+from lubdem.analysis import sediment
+from lubdem.analysis.restitution import EXPERIMENT_CRITICAL_STOKES, critical_stokes_by_model
+from lubdem.plotting import drop_test_rows, restitution_figures
+from lubdem.runner import write_json_atomic
+from lubdem.sweep.results import read_results
+
+#: The paper's numbers the report sets lubdem's beside (Tomac & Gutierrez 2013).
+PAPER = {
+    "critical_stokes": 4.0,  # Fig. 5: PFC2D lubrication model, no rebound below St ~ 4
+    "ke_reduction_percent": (15.0, 25.0),  # Sec. 4 and Fig. 17: lubrication vs Kelvin-Voigt
+}
+#: The case the detailed figures show (the paper's Figs. 11-13 and 16): the most grains in
+#: the most viscous fluid at the fastest inflow among the finished cases.
+FOCUS_KEYS = ("scenario.count", "fluid.viscosity", "scenario.inflow_velocity")
+#: Snapshot cases (the paper's Figs. 7-11): (label, count, viscosity, inflow, frame).
+SNAPSHOTS = (("fig07_water_200_015", 200, 0.001, 0.15, -1),
+             ("fig08_mu0010_200_015", 200, 0.010, 0.15, -1),
+             ("fig09_mu0010_400_030", 400, 0.010, 0.30, -1),
+             ("fig10_mu0025_200_015", 200, 0.025, 0.15, -1),
+             ("fig11_mu0025_400_030", 400, 0.025, 0.30, -1),
+             # The paper's Figs. 12-13 show suspended clumps at 1.5 s; in lubdem's 80 mm
+             # channel the grains have settled by about 0.9 s, so the clumps show at 0.3 s.
+             ("fig12_13_mu0025_400_030_t0.3", 400, 0.025, 0.30, 0.3))
+
+
+def _find(pairs: list[dict], count, viscosity, inflow) -> list[dict]:
+    return [p for p in pairs if p["scenario.count"] == count
+            and math.isclose(p["fluid.viscosity"], viscosity)
+            and math.isclose(p["scenario.inflow_velocity"], inflow)]
+
+
+def _frame_at(run: Path, t: float) -> int:
+    """Index of the frame of run nearest to time t [s]."""
+    import h5py
+
+    with h5py.File(run / "run.h5", "r") as f:
+        times = f["frame_times"][()]
+    return int(abs(times - t).argmin())
+
+
+def sediment_figures(sed_dir: Path, fig_dir: Path, pairs: list[dict],
+                     case_rows: list[dict], progress: bool = False) -> dict[str, Path]:
+    """Every sediment figure that the finished points allow; name -> path."""
+    from lubdem import plotting_sediment as ps
+
+    figs: dict[str, Path] = {}
+
+    def runs_of(found, model_key):
+        return [sed_dir / p[model_key] for p in sorted(found, key=lambda p: p["run.seed"])]
+
+    def say(name):
+        if progress:
+            print(f"figure {name}", flush=True)
+
+    n_f, mu_f, u_f = (max(p[k] for p in pairs) for k in FOCUS_KEYS)
+
+    def by_model(found):
+        return {"kelvin_voigt": runs_of(found, "run_dir_kv"),
+                "lubrication": runs_of(found, "run_dir_lub")}
+
+    # The focus case's viscosity and inflow at each grain count (Figs. 14-16), and its grain
+    # count and inflow in each fluid.
+    for name, cases in (
+            ("ke_curves", [(n, mu_f, u_f) for n in sorted({p["scenario.count"] for p in pairs})]),
+            ("ke_curves_viscosity",
+             [(n_f, mu, u_f) for mu in sorted({p["fluid.viscosity"] for p in pairs})])):
+        groups = {f"{n} grains, mu = {mu:g} Pa s, inflow {u:g} m/s": by_model(found)
+                  for n, mu, u in cases if (found := _find(pairs, n, mu, u))}
+        if groups:
+            say(name)
+            figs[name] = ps.ke_curves(groups, fig_dir / f"{name}.png")
+    if case_rows:
+        say("ke_percent")
+        figs["ke_percent"] = ps.percent_figure(case_rows, fig_dir / "ke_percent.png")
+    focus = sorted(_find(pairs, n_f, mu_f, u_f), key=lambda p: p["run.seed"])
+    if focus:
+        p = focus[0]
+        runs = {"lubrication": sed_dir / p["run_dir_lub"],
+                "kelvin_voigt": sed_dir / p["run_dir_kv"]}
+        label = f"{n_f} grains, {mu_f:g} Pa s, {u_f:g} m/s, seed {p['run.seed']}"
+        say("clumps")
+        figs["clumps"] = ps.clump_figure(case_rows, runs, fig_dir / "clumps.png", label)
+        say("budget")
+        figs["budget"] = ps.budget_figure(runs["lubrication"], fig_dir / "budget.png",
+                                          f"energy budget, lubrication, {label}")
+        say("animation")
+        figs["animation"] = ps.animation(runs["lubrication"], fig_dir / "animation.gif")
+    for name, n, mu, u, when in SNAPSHOTS:
+        found = sorted(_find(pairs, n, mu, u), key=lambda p: p["run.seed"])
+        if not found:
+            continue
+        p = found[0]
+        runs = {"lubrication": sed_dir / p["run_dir_lub"],
+                "kelvin_voigt": sed_dir / p["run_dir_kv"]}
+        frame = -1 if when < 0 else _frame_at(runs["lubrication"], when)
+        say(name)
+        figs[name] = ps.snapshot_pair(runs, fig_dir / f"{name}.png", frame,
+                                      f"{n} grains, mu = {mu:g} Pa s, inflow {u:g} m/s, "
+                                      f"seed {p['run.seed']}")
+    return figs
+
+
+def headline(drop_table, sed_table, mode: str, run_time: float) -> tuple[dict, list, list]:
+    """results.json's content, the sediment pairs and the sediment case rows."""
+    drop = critical_stokes_by_model(drop_test_rows(drop_table)) if drop_table else {}
+    rows = sediment.table_rows(sed_table) if sed_table else []
+    pairs = sediment.pairs(rows)
+    case_rows = sediment.cases(rows)
+    all_pct = [p["ke_percent"] for p in pairs]
+    out = {
+        "lubdem_version": __version__,
+        "mode": mode,
+        "wall_time_s": run_time,
+        "critical_stokes": {m: v for m, v in drop.items() if m != "kelvin_voigt"},
+        "sediment_cases": case_rows,
+        "sediment_ke_percent_all": sediment._spread(all_pct) if all_pct else None,
+        "paper": {"critical_stokes": PAPER["critical_stokes"],
+                  "ke_reduction_percent": list(PAPER["ke_reduction_percent"]),
+                  "experiments_critical_stokes": EXPERIMENT_CRITICAL_STOKES},
+    }
+    return out, pairs, case_rows
+
+
+def write_report(out: str | Path, *, mode: str = "default", run_time: float = math.nan,
+                 progress: bool = False) -> dict:
+    """Figures, results.json and index.html from ``out/drop_sweep`` and ``out/sediment``."""
+    out = Path(out)
+    fig_dir = out / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    tables = {}
+    for name in ("drop_sweep", "sediment"):
+        path = out / name / "results.csv"
+        tables[name] = read_results(path) if path.is_file() else None
+    data, pairs, case_rows = headline(tables["drop_sweep"], tables["sediment"], mode,
+                                      run_time)
+    figs: dict[str, Path] = {}
+    if tables["drop_sweep"] and drop_test_rows(tables["drop_sweep"]):
+        speed, stokes = restitution_figures(tables["drop_sweep"], fig_dir)
+        figs.update(restitution_vs_speed=speed, restitution_vs_stokes=stokes)
+    if pairs:
+        figs.update(sediment_figures(out / "sediment", fig_dir, pairs, case_rows, progress))
+    data["figures"] = {k: str(v.relative_to(out)) for k, v in figs.items()}
+    write_json_atomic(out / "results.json", data)
+    (out / "index.html").write_text(render_html(data), encoding="utf-8")
+    return data
+
+
+def _num(x, fmt=".3g") -> str:
+    return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
+
+
+def render_html(data: dict) -> str:
+    """index.html: headline tables, notes and every figure."""
+    st = data["critical_stokes"]
+    paper = data["paper"]
+    allp = data["sediment_ke_percent_all"]
+    rows = []
+    for model, v in st.items():
+        rows.append((f"critical Stokes number, {model} (drop sweep, bracketed by its points;"
+                     f" closed form {_num(v['closed_form'])})", _num(v["measured"]),
+                     _num(paper["critical_stokes"]), _num(paper["experiments_critical_stokes"])))
+    if allp:
+        lo, hi = paper["ke_reduction_percent"]
+        rows.append(("cumulative kinetic energy, lubrication / Kelvin-Voigt, all cases and "
+                     "seeds [%] (mean, min-max)",
+                     f"{allp['mean']:.1f} ({allp['min']:.1f}-{allp['max']:.1f})",
+                     f"{100 - hi:.0f}-{100 - lo:.0f}", "n/a"))
+    head = "".join(f"<tr><td>{html.escape(a)}</td><td>{b}</td><td>{c}</td><td>{d}</td></tr>"
+                   for a, b, c, d in rows)
+    case_html = "".join(
+        f"<tr><td>{c['count']}</td><td>{c['viscosity']:g}</td><td>{c['inflow_velocity']:g}"
+        f"</td><td>{c['ke_percent']['mean']:.1f}</td><td>{_num(c['ke_percent']['std'], '.1f')}"
+        f"</td><td>{c['ke_percent']['min']:.1f}-{c['ke_percent']['max']:.1f}</td>"
+        f"<td>{c['ke_percent']['n']}</td><td>{c['clump_time_kv']:.2f}</td>"
+        f"<td>{c['clump_time_lub']:.2f}</td><td>{100 * c['budget_residual']:.2f}</td></tr>"
+        for c in data["sediment_cases"])
+    figs = "".join(
+        f"<figure><img src='{html.escape(p)}' alt='{html.escape(k)}'>"
+        f"<figcaption>{html.escape(CAPTIONS.get(k, k))}</figcaption></figure>"
+        for k, p in data["figures"].items())
+    notes = "".join(f"<li>{n}</li>" for n in notes_for(data))
+    return f"""<!doctype html>
+<html><head><meta charset="utf-8"><title>lubdem reproduction of Tomac &amp; Gutierrez 2013
+</title><style>
+body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; line-height: 1.4 }}
+table {{ border-collapse: collapse; margin: 1em 0 }}
+td, th {{ border: 1px solid #bbb; padding: 3px 8px; text-align: right }}
+td:first-child {{ text-align: left }}
+img {{ max-width: 100% }} figure {{ margin: 1.5em 0 }}
+figcaption {{ font-size: 90%; color: #333 }}
+</style></head><body>
+<h1>lubdem {html.escape(data['lubdem_version'])}: Tomac &amp; Gutierrez (2013), reproduced</h1>
+<p>Settings: <b>{html.escape(data['mode'])}</b>; wall time {_num(data['wall_time_s'], '.0f')} s.
+Numbers as measured by this run (results.json); the paper's and the experiments' as
+published.</p>
+<h2>Headline numbers</h2>
+<table><tr><th>quantity</th><th>lubdem</th><th>paper (PFC2D)</th><th>experiments</th></tr>
+{head}</table>
+<h2>Sediment matrix: lubrication against Kelvin-Voigt</h2>
+<table><tr><th>grains</th><th>mu [Pa s]</th><th>inflow [m/s]</th><th>KE lub/KV [%] mean</th>
+<th>std</th><th>min-max</th><th>seeds</th><th>suspended clumps x time, KV [s]</th>
+<th>same, lubrication [s]</th><th>largest budget residual [%]</th></tr>{case_html}</table>
+<h2>Notes on the differences</h2><ul>{notes}</ul>
+<h2>Figures</h2>{figs}
+</body></html>
+"""
+
+
+CAPTIONS = {
+    "restitution_vs_speed": "Drop test (paper Fig. 4): restitution from rebound heights "
+                            "against impact speed, per contact model and viscosity.",
+    "restitution_vs_stokes": "Drop test (paper Fig. 5): restitution against the Stokes "
+                             "number with each model's closed form, Legendre et al. (2006) "
+                             "and the experiments' critical St of about 10.",
+    "ke_curves": "Cumulative system-averaged kinetic energy (top; paper Figs. 14-16) and "
+                 "kinetic energy per particle (bottom), Kelvin-Voigt and lubrication; first "
+                 "seed bold, the others faint.",
+    "ke_curves_viscosity": "The same for 400 grains at 0.3 m/s in each fluid.",
+    "ke_percent": "Paper Fig. 17 over the whole matrix: lubrication's cumulative kinetic "
+                  "energy as a percentage of Kelvin-Voigt's (mean over seeds, bars: min-max);"
+                  " green: the paper's 15-25 % reduction.",
+    "clumps": "Clumps (gaps below g_ref = 0.1 r for at least 0.05 s): time integral of the "
+              "number of suspended clumps per case, and the size histogram over time.",
+    "budget": "Energy budget of one run by mechanism, and its residual.",
+    "animation": "Animation of the focus case with lubrication (grains by speed, grain and "
+                 "fluid velocity arrows).",
+}
+for _name, *_ in SNAPSHOTS:
+    CAPTIONS[_name] = ("Snapshot (paper Figs. 7-13): grains coloured by speed, black grain "
+                       "and blue fluid velocity arrows; top lubrication, bottom "
+                       "Kelvin-Voigt, same initial state.")
+
+
+def notes_for(data: dict) -> list[str]:
+    """Short notes explaining where lubdem's numbers differ from the paper's, with the
+    numbers of this run."""
+    notes = []
+    st = data["critical_stokes"]
+    if st:
+        vals = ", ".join(f"{m} {_num(v['measured'])} (closed form {_num(v['closed_form'])})"
+                         for m, v in st.items())
+        notes.append(
+            f"Critical Stokes number: lubdem finds {vals}; the paper's PFC2D model stopped "
+            f"rebounding below St of about {data['paper']['critical_stokes']:g} and the "
+            f"experiments near {data['paper']['experiments_critical_stokes']:g}. lubdem "
+            "integrates the film impulse exactly, so an unregularised film never lets the "
+            "sphere touch; St_c is then set by the film's log width ln(h0/h_min) (closed form "
+            "L (1 + e_d)/e_d). The paper's lower value most likely came from its explicit "
+            "step crossing the last gap. In the drop sweep, gravity raises the measured St_c "
+            "above the closed form at low viscosity: a rebound must also climb out of the "
+            "shell against the buoyant weight. The sweep's St spacing makes its bracket "
+            "coarse; examples/critical_stokes.py bisects it.")
+    allp = data["sediment_ke_percent_all"]
+    if allp:
+        cases = data["sediment_cases"]
+        visc = {}
+        for c in cases:
+            visc.setdefault(c["viscosity"], []).append(c["ke_percent"]["mean"])
+        by_mu = ", ".join(f"{sum(v) / len(v):.1f} % at {mu:g} Pa s" for mu, v in
+                          sorted(visc.items()))
+        notes.append(
+            f"Kinetic energy: with lubrication the cumulative kinetic energy is "
+            f"{allp['mean']:.1f} % of Kelvin-Voigt's on average over all cases and seeds "
+            f"(range {allp['min']:.1f}-{allp['max']:.1f} %; by viscosity: {by_mu}); the paper "
+            "reports 75-85 %. Most of the grains' kinetic energy is their settling and "
+            "drift through the fluid, which drag, not contact, sets; the film only removes "
+            "energy in the close approaches, and the two runs share the same solid contact "
+            "(restitution 0.5, friction 0.4), so only the film differs. The paper's runs "
+            "also reduced the friction on wet contact and used PFC2D's explicit film "
+            "integration; with few grains the spread over initial states is as large as the "
+            "effect, which is why lubdem runs several seeds.")
+        lub = sum(c["clump_time_lub"] for c in cases)
+        kv = sum(c["clump_time_kv"] for c in cases)
+        notes.append(
+            f"Clumps: summed over the cases, suspended clumps last {lub:.1f} s x clumps with "
+            f"lubrication against {kv:.1f} with Kelvin-Voigt: the film holds approaching "
+            "grains together, as the paper describes (Figs. 11-12), while dry grains bounce "
+            "apart (Fig. 13).")
+        worst = max(c["budget_residual"] for c in cases)
+        notes.append(f"Energy budget: the largest residual of any run is {100 * worst:.2f} % "
+                     "of the sum of the absolute terms (target 1 %).")
+    return notes

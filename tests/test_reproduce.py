@@ -1,0 +1,75 @@
+"""A reduced `lubdem reproduce`: one sediment case of the matrix (200 grains, 0.025 Pa s,
+0.3 m/s, two initial states, the default 2.5 s) and four drop tests, through the whole
+pipeline (Dask, analysis, figures, results.json, index.html). The assertions are physics,
+with margins from the measured values quoted in each."""
+
+import json
+
+import numpy as np
+import pytest
+
+from lubdem.io import read_series
+from lubdem.reproduce import reproduce
+
+
+@pytest.fixture(scope="module")
+def reduced(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    data = reproduce(
+        out, workers=2, progress=False,
+        sediment_vary={"scenario.count": [200], "fluid.viscosity": [0.025],
+                       "scenario.inflow_velocity": [0.3], "run.seed": [1, 2]},
+        # 10 cP, impact at about 0.3 and 0.7 m/s: St about 7 and 17 for the 0.4 mm grain.
+        drop_vary={"fluid.viscosity": [0.01], "scenario.drop_height": [7.4e-3, 4.0e-2]})
+    return out, data
+
+
+def test_report_files_and_headline_keys(reduced):
+    out, data = reduced
+    assert json.loads((out / "results.json").read_text()) == json.loads(json.dumps(data))
+    assert "<table>" in (out / "index.html").read_text()
+    for name in ("ke_curves", "ke_percent", "clumps", "budget", "animation",
+                 "restitution_vs_stokes"):
+        assert (out / data["figures"][name]).stat().st_size > 1000, name
+    (case,) = data["sediment_cases"]
+    assert case["ke_percent"]["n"] == 2
+
+
+def test_drop_tests_bracket_the_critical_stokes_number(reduced):
+    """No rebound at St 7, a rebound at St 17, for both lubricated models: St_c lies
+    between, as do the closed forms (9.4 paper, 11.4 rough)."""
+    _, data = reduced
+    for model in ("lubrication_paper", "lubrication_rough"):
+        st = data["critical_stokes"][model]
+        assert st["rebounds"] == "some"
+        assert 7.0 < st["measured"] < 17.0
+        assert 7.0 < st["closed_form"] < 17.0
+
+
+def test_lubrication_lowers_the_cumulative_kinetic_energy(reduced):
+    """Measured 93.5 and 94.1 % of the Kelvin-Voigt value for the two seeds (2.5 s; the
+    paper reports 75-85 %). Asserted: below 97 % for each seed."""
+    _, data = reduced
+    (case,) = data["sediment_cases"]
+    assert case["ke_percent"]["max"] < 97.0
+
+
+def test_lubrication_keeps_more_clumps_in_suspension(reduced):
+    """Suspended clumps x time: measured 9.0 s with lubrication against 1.9 s with
+    Kelvin-Voigt (means over the two seeds). Asserted: more than 2.5 x."""
+    _, data = reduced
+    (case,) = data["sediment_cases"]
+    assert case["clump_time_lub"] > 2.5 * case["clump_time_kv"]
+    assert case["peak_clumps_lub"] > case["peak_clumps_kv"]
+
+
+def test_energy_budget_closes_and_every_grain_is_accounted_for(reduced):
+    out, data = reduced
+    (case,) = data["sediment_cases"]
+    assert case["budget_residual"] < 0.01  # measured 0.26 %
+    for run in (out / "sediment" / "points").iterdir():
+        s = read_series(run / "run.h5")
+        summary = json.loads((run / "summary.json").read_text())
+        assert np.all(s["grains_in_channel"] + s["grains_outlet"] == 200)
+        assert summary["grains_in_channel"] + summary["grains_outlet"] == 200
+        assert abs(summary["budget_relative_residual"]) < 0.01
