@@ -33,6 +33,9 @@ def test_report_files_and_headline_keys(reduced):
         assert (out / data["figures"][name]).stat().st_size > 1000, name
     (case,) = data["sediment_cases"]
     assert case["ke_percent"]["n"] == 2
+    header, row = (out / "sediment_cases.csv").read_text().splitlines()
+    assert header.startswith("count,viscosity,inflow_velocity,ke_percent_mean")
+    assert row.startswith("200,0.025,0.3,")
 
 
 def test_drop_tests_bracket_the_critical_stokes_number(reduced):

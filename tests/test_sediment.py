@@ -186,3 +186,11 @@ def test_a_2d_run_writes_its_paraview_files(tmp_path):
     assert b'Name="velocity" NumberOfComponents="3"' in vtr  # (2D vectors padded to 3)
     assert b'WholeExtent="0 80 0 16 0 1"' in vtr
     assert (tmp_path / "fluid.pvd").is_file()
+
+
+def test_a_3d_channel_settles_and_closes_its_budget(tmp_path):
+    s = run_config(config(**{"run.dim": 3, "run.duration": 0.15, "scenario.count": 80}),
+                   tmp_path)
+    assert s["budget_potential"] < 0  # settling down y, across the periodic width
+    assert s["grains_in_channel"] + s["grains_outlet"] == 80
+    assert abs(s["budget_relative_residual"]) < 0.01

@@ -6,6 +6,7 @@ Runs the drop-test sweep (``drop_sweep.toml``: Sec. 3, Figs. 4-5) and the sedime
     DIR/drop_sweep/, DIR/sediment/   the two sweep directories (results.csv, points/)
     DIR/figures/*.png, *.gif         every figure and the animation
     DIR/results.json                 the headline numbers (``report.headline``)
+    DIR/sediment_cases.csv           the results table: one row per sediment case
     DIR/index.html                   figures, lubdem beside the paper and the experiments,
                                      and notes on each difference
 

@@ -152,9 +152,31 @@ def write_report(out: str | Path, *, mode: str = "default", run_time: float = ma
     if pairs:
         figs.update(sediment_figures(out / "sediment", fig_dir, pairs, case_rows, progress))
     data["figures"] = {k: str(v.relative_to(out)) for k, v in figs.items()}
+    write_cases_csv(out / "sediment_cases.csv", case_rows)
     write_json_atomic(out / "results.json", data)
     (out / "index.html").write_text(render_html(data), encoding="utf-8")
     return data
+
+
+#: Columns of sediment_cases.csv: one row per case of the matrix.
+CASE_COLUMNS = ("count", "viscosity", "inflow_velocity", "ke_percent_mean", "ke_percent_std",
+                "ke_percent_min", "ke_percent_max", "seeds", "clump_time_kv",
+                "clump_time_lub", "peak_clumps_kv", "peak_clumps_lub", "budget_residual")
+
+
+def write_cases_csv(path: Path, case_rows: list[dict]) -> None:
+    """The results table: per case, lubrication against Kelvin-Voigt (means over seeds;
+    ke_percent_* over the seeds; clump times [s]; the largest relative budget residual)."""
+    import csv
+
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(CASE_COLUMNS)
+        for c in case_rows:
+            k = c["ke_percent"]
+            w.writerow([c["count"], c["viscosity"], c["inflow_velocity"], k["mean"], k["std"],
+                        k["min"], k["max"], k["n"], c["clump_time_kv"], c["clump_time_lub"],
+                        c["peak_clumps_kv"], c["peak_clumps_lub"], c["budget_residual"]])
 
 
 def _num(x, fmt=".3g") -> str:
