@@ -76,3 +76,16 @@ def test_energy_budget_closes_and_every_grain_is_accounted_for(reduced):
         assert np.all(s["grains_in_channel"] + s["grains_outlet"] == 200)
         assert summary["grains_in_channel"] + summary["grains_outlet"] == 200
         assert abs(summary["budget_relative_residual"]) < 0.01
+
+
+def test_full_settings_use_the_papers_run_times_and_five_seeds():
+    from lubdem.reproduce import studies
+
+    sweep, points = studies(full=True)["sediment"]
+    assert len(points) == 3 * 3 * 2 * 2 * 5
+    durations = {(p.config["fluid"]["viscosity"], p.config["scenario"]["inflow_velocity"]):
+                 p.config["run"]["duration"] for p in points}
+    assert durations == {(0.001, 0.15): 7.0, (0.01, 0.15): 7.0, (0.025, 0.15): 20.0,
+                         (0.001, 0.3): 2.5, (0.01, 0.3): 2.5, (0.025, 0.3): 2.5}
+    _, default = studies()["sediment"]
+    assert len(default) == 72 and {p.config["run"]["duration"] for p in default} == {2.5}

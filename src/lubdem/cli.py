@@ -187,7 +187,7 @@ def main(argv: list[str] | None = None) -> int:
                          "with an HTML report (DIR/index.html, DIR/results.json)")
     rep.add_argument("--out", required=True, help="directory to write (re-use to resume)")
     rep.add_argument("--full", action="store_true", help="the paper's run times (2.5-20 s) "
-                     "and five initial states per case (about an hour on 2 cores; the "
+                     "and five initial states per case (estimated 75 minutes on 2 cores; the "
                      "default takes about 12 minutes)")
     rep.add_argument("--workers", type=_positive_int, default=None,
                      help="worker processes of the local Dask cluster (default: the number "

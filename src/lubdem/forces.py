@@ -116,8 +116,8 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
             m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
             fn, ftx, fty, ftz, e_el, p_d, p_l, p_f, s, j_film = pair_law(
                 model[ti, tj], h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt,
-                param_row(params, ti * ntypes + tj), (hist[k, 0], hist[k, 1], hist[k, 2], hist[k, 3],
-                                                      hist[k, FILM_SLOT]))
+                param_row(params, ti * ntypes + tj),
+                (hist[k, 0], hist[k, 1], hist[k, 2], hist[k, 3], hist[k, FILM_SLOT]))
             hist[k, 0] = s[0]
             hist[k, 1] = s[1]
             hist[k, 2] = s[2]

@@ -299,7 +299,12 @@ def notes_for(data: dict) -> list[str]:
             "reports 75-85 %. Most of the grains' kinetic energy is their settling and "
             "drift through the fluid, which drag, not contact, sets; the film only removes "
             "energy in the close approaches, and the two runs share the same solid contact "
-            "(restitution 0.5, friction 0.4), so only the film differs. The paper's runs "
+            "(restitution 0.5, friction 0.4), so only the film differs. Where the "
+            "difference is largest it builds up after the grains have settled: on the bed "
+            "the lubricated grains end in a few large touching clumps (largest_clump, "
+            "clumps_on_bed in sediment/results.csv) that no longer roll, while Kelvin-Voigt "
+            "grains bounce apart and the loose ones keep rolling downstream (a lone grain "
+            "rolls the same under both models). The paper's runs "
             "also reduced the friction on wet contact and used PFC2D's explicit film "
             "integration; with few grains the spread over initial states is as large as the "
             "effect, which is why lubdem runs several seeds.")

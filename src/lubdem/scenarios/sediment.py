@@ -2,11 +2,11 @@
 above a smooth bed settle through a channel flow and are carried along the bed.
 
 The channel (``channel``): x in [0, L] downstream, y in [0, H] up (gravity along -y, also
-in 3D); in 3D z in [0, W] across, periodic for grains and fluid. Fluid faces: uniform inflow U at x = 0, outflow at x = L,
-no-slip bed at y = 0, free-slip (or no-slip) top at y = H. Grain walls: the bed, the top and
-the inlet face; the outlet is open. A grain whose centre passes ``L - OUTLET_MARGIN r`` is
-counted and removed at the end of that step, before the next step's fluid exchange (its
-volume never reaches past the grid's end).
+in 3D); in 3D z in [0, W] across, periodic for grains and fluid. Fluid faces: uniform
+inflow U at x = 0, outflow at x = L, no-slip bed at y = 0, free-slip (or no-slip) top at
+y = H. Grain walls: the bed, the top and the inlet face; the outlet is open. A grain whose
+centre passes ``L - OUTLET_MARGIN r`` is counted and removed at the end of that step, before
+the next step's fluid exchange (its volume never reaches past the grid's end).
 
 Measured, in ``summary.json`` and as time-series columns of run.h5:
 - kinetic energy per particle: translational KE of the grains in the channel over the initial
@@ -139,7 +139,6 @@ class SedimentScenario(Checkpointed):
 
     def __init__(self, sim, cfg):
         sc = cfg.scenario
-        self.radius = sc.radius
         self.x_out = sc.channel_length - OUTLET_MARGIN * sc.radius
         self.gap = sc.clump_gap if sc.clump_gap is not None else CLUMP_GAP_RATIO * sc.radius
         self.sample_interval = sc.sample_interval
