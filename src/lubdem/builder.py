@@ -95,7 +95,7 @@ def lubrication_shells(cfg: Config) -> dict[str, float]:
 
 def build(cfg: Config) -> tuple[System, RunState]:
     if cfg.scenario.kind == "sediment_transport":
-        cfg = sediment.expand(cfg, _sediment_dt(cfg))
+        cfg = sediment.expand(cfg)
     dim = cfg.run.dim
     shells = lubrication_shells(cfg)
     materials = [Material(m.name, m.density or 0.0, shells[m.name]) for m in cfg.materials]
@@ -138,6 +138,8 @@ def build(cfg: Config) -> tuple[System, RunState]:
             raise ValueError(f"domain: periodic length {L:g} m along {'xyz'[a]} must exceed twice "
                              f"the neighbour cut-off ({2 * reach:g} m)")
     dt = cfg.run.dt or automatic_time_step(particles, walls, tables, cfg.run.steps_per_collision)
+    if cfg.scenario.kind == "sediment_transport":  # its fluid interval follows from dt
+        cfg = sediment.with_fluid_interval(cfg, dt)
     g = cfg.run.gravity if cfg.run.gravity is not None else ([0.0, -9.81] if dim == 2
                                                              else [0.0, 0.0, -9.81])
     g = np.array(g, float)
@@ -162,27 +164,6 @@ def build(cfg: Config) -> tuple[System, RunState]:
     state.rng_state = rng.bit_generator.state
     check_initial_state(system, particles, cfg)
     return system, state
-
-
-def _sediment_dt(cfg: Config) -> float:
-    """The DEM step of a sediment run (needed to set its fluid interval before the build):
-    run.dt, or the automatic step of one grain on the bed material."""
-    if cfg.run.dt is not None:
-        return cfg.run.dt
-    sc = cfg.scenario
-    materials = [Material(m.name, m.density or 0.0, 0.0) for m in cfg.materials]
-    index = {m.name: i for i, m in enumerate(materials)}
-    tables = build_tables(materials, contact_spec(cfg.contact),
-                          {tuple(o.materials): contact_spec(o.contact)
-                           for o in cfg.contact_override},
-                          Fluid(cfg.fluid.viscosity, cfg.fluid.density))
-    density = materials[index[sc.material]].density
-    grain = ParticleState.create(np.zeros((1, cfg.run.dim)), sc.radius, density,
-                                 type=index[sc.material])
-    walls = Walls()
-    walls.add_plane(np.zeros(cfg.run.dim), np.eye(cfg.run.dim)[1],
-                    type=index[sc.wall_material])
-    return automatic_time_step(grain, walls, tables, cfg.run.steps_per_collision)
 
 
 _FACES = {"no_slip": NoSlip, "free_slip": FreeSlip, "inflow": Inflow, "outflow": Outflow,

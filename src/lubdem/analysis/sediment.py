@@ -58,7 +58,8 @@ def pairs(rows: list[dict]) -> list[dict]:
     return out
 
 
-def _spread(values) -> dict[str, float]:
+def spread(values) -> dict[str, float]:
+    """mean, std (n - 1; NaN for one value), min, max and n of a list of numbers."""
     v = np.asarray(values, float)
     return {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if v.size > 1 else math.nan,
             "min": float(v.min()), "max": float(v.max()), "n": int(v.size)}
@@ -76,7 +77,7 @@ def cases(rows: list[dict]) -> list[dict]:
     for key, ps in sorted(grouped.items()):
         out.append({
             "count": int(key[0]), "viscosity": float(key[1]), "inflow_velocity": float(key[2]),
-            "ke_percent": _spread([p["ke_percent"] for p in ps]),
+            "ke_percent": spread([p["ke_percent"] for p in ps]),
             "clump_time_lub": float(np.mean([p["clump_time_lub"] for p in ps])),
             "clump_time_kv": float(np.mean([p["clump_time_kv"] for p in ps])),
             "peak_clumps_lub": float(np.mean([p["peak_clumps_lub"] for p in ps])),

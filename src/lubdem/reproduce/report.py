@@ -125,7 +125,7 @@ def headline(drop_table, sed_table, mode: str, run_time: float) -> tuple[dict, l
         "wall_time_s": run_time,
         "critical_stokes": {m: v for m, v in drop.items() if m != "kelvin_voigt"},
         "sediment_cases": case_rows,
-        "sediment_ke_percent_all": sediment._spread(all_pct) if all_pct else None,
+        "sediment_ke_percent_all": sediment.spread(all_pct) if all_pct else None,
         "paper": {"critical_stokes": PAPER["critical_stokes"],
                   "ke_reduction_percent": list(PAPER["ke_reduction_percent"]),
                   "experiments_critical_stokes": EXPERIMENT_CRITICAL_STOKES},
@@ -259,10 +259,11 @@ CAPTIONS = {
     "animation": "Animation of the focus case with lubrication (grains by speed, grain and "
                  "fluid velocity arrows).",
 }
-for _name, *_ in SNAPSHOTS:
-    CAPTIONS[_name] = ("Snapshot (paper Figs. 7-13): grains coloured by speed, black grain "
-                       "and blue fluid velocity arrows; top lubrication, bottom "
-                       "Kelvin-Voigt, same initial state.")
+for _name, _n, _mu, _u, _t in SNAPSHOTS:
+    CAPTIONS[_name] = (f"Snapshot (paper Figs. 7-13) of {_n} grains in {_mu:g} Pa s at "
+                       f"{_u:g} m/s, {'at the end' if _t < 0 else f'at t = {_t:g} s'}: "
+                       "grains coloured by speed, black grain and blue fluid velocity "
+                       "arrows; top lubrication, bottom Kelvin-Voigt, same initial state.")
 
 
 def notes_for(data: dict) -> list[str]:
@@ -311,8 +312,9 @@ def notes_for(data: dict) -> list[str]:
         lub = sum(c["clump_time_lub"] for c in cases)
         kv = sum(c["clump_time_kv"] for c in cases)
         notes.append(
-            f"Clumps: summed over the cases, suspended clumps last {lub:.1f} s x clumps with "
-            f"lubrication against {kv:.1f} with Kelvin-Voigt: the film holds approaching "
+            f"Clumps: summed over the cases, suspended clumps add up to {lub:.1f} "
+            f"clump-seconds with lubrication against {kv:.1f} with Kelvin-Voigt: the film "
+            "holds approaching "
             "grains together, as the paper describes (Figs. 11-12), while dry grains bounce "
             "apart (Fig. 13).")
         worst = max(c["budget_residual"] for c in cases)

@@ -84,9 +84,17 @@ def fluid_interval(cfg, dt: float) -> int:
     return max(1, int(FLUID_STEP_SAFETY * min(relax, explicit) / dt))
 
 
-def expand(cfg, dt: float):
+def with_fluid_interval(cfg, dt: float):
+    """An expanded config with its grid's interval set for the DEM step dt [s]
+    (``fluid_interval``)."""
+    grid = cfg.fluid.grid.model_copy(update={"interval": fluid_interval(cfg, dt)})
+    return cfg.model_copy(update={"fluid": cfg.fluid.model_copy(update={"grid": grid})})
+
+
+def expand(cfg):
     """The config with the channel's domain, walls, grains and fluid grid filled in (grains at
-    random in the release square, from ``run.seed``: the same for every contact model)."""
+    random in the release square, from ``run.seed``: the same for every contact model). The
+    grid's interval is set once the DEM step is known (``with_fluid_interval``)."""
     from lubdem.config import (BoundariesConfig, DomainConfig, FaceConfig, FluidGridConfig,
                                ParticleGroupConfig, PlaneWallConfig)
     from lubdem.placement import random_positions
@@ -114,8 +122,7 @@ def expand(cfg, dt: float):
              "y_hi": FaceConfig(kind=sc.top)}
     if dim == 3:
         faces.update(z_lo=FaceConfig(kind="periodic"), z_hi=FaceConfig(kind="periodic"))
-    grid = FluidGridConfig(lo=lo, hi=hi, cells=cells, boundaries=BoundariesConfig(**faces),
-                           interval=fluid_interval(cfg, dt))
+    grid = FluidGridConfig(lo=lo, hi=hi, cells=cells, boundaries=BoundariesConfig(**faces))
     # Gravity acts down the channel's height (y) in 2D and 3D; along the periodic width it
     # would make the potential energy jump as grains wrap around.
     g = cfg.run.gravity if cfg.run.gravity is not None else [0.0, -9.81] + zero[2:]
