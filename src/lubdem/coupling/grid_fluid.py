@@ -174,7 +174,7 @@ class GridFluid:
             )
         if k == due:
             self.exchange(state, v, t)
-        self._held_for(state.id)
+        self._hold_for(state.id)
         force += self._held_total
         v = np.ascontiguousarray(v)
         power = (float(np.vdot(self._held_drag, v)), float(np.vdot(self._held_pressure, v)))
@@ -326,11 +326,11 @@ class GridFluid:
                 out[sl_c + (d,)] += half[sl_c] * (u_pc[sl_c + (d,)] - u[tuple(sl_f)])
         return out
 
-    def _held_for(self, ids: np.ndarray) -> np.ndarray:
-        """Held fluid forces (n, 2, dim) (drag, pressure) in the rows of ``ids``; particles
+    def _hold_for(self, ids: np.ndarray) -> None:
+        """Put the held fluid forces (drag, pressure) in the rows of ``ids``; particles
         unknown at the last exchange get none until the next."""
         if np.array_equal(ids, self._held_ids):
-            return self._held
+            return
         order = np.argsort(self._held_ids)
         sorted_ids = self._held_ids[order]
         pos = np.searchsorted(sorted_ids, ids)
@@ -343,7 +343,6 @@ class GridFluid:
         # calls take the fast path above.
         self._held_ids = ids.copy()
         self._set_held(out)
-        return out
 
     def _set_held(self, held: np.ndarray) -> None:
         """Hold (n, 2, dim) forces, with contiguous copies of the parts and their sum."""

@@ -30,7 +30,8 @@ import math
 import numpy as np
 
 from lubdem.analysis.clumps import ClumpTracker
-from lubdem.analysis.energy import BUDGET_TERMS, energy_budget, energy_row
+from lubdem.analysis.energy import (BUDGET_TERMS, energy_budget, energy_row,
+                                   potential_energy)
 from lubdem.coupling import terminal_velocity
 from lubdem.coupling.drag import drag_closure, particle_coefficient
 from lubdem.coupling.porosity import MIN_POROSITY
@@ -188,10 +189,9 @@ class SedimentScenario(Checkpointed):
         self.cumulative_rotational_ke += dt * er / self.n0
         out = p.x[:, 0] > self.x_out
         if out.any():
-            m = p.mass[out]
-            ke = 0.5 * float(np.sum(m * np.sum(p.v[out] ** 2, axis=1)))
-            ke += 0.5 * float(np.sum(p.inertia[out] * np.sum(p.omega[out] ** 2, axis=1)))
-            pe = -float(np.sum(m * (p.x[out] @ self.g)))
+            leaving = p.take(out)
+            ke = sum(leaving.kinetic_energy())
+            pe = potential_energy(leaving, self.g)
             self.outlet_kinetic_energy += ke
             self.outlet_energy += ke + pe
             self.outlet_count += sim.remove_particles(out)
