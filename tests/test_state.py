@@ -48,10 +48,17 @@ def test_spatial_sorting_changes_order_not_physics():
     a, b = sliding_group(), sliding_group()
     a.system.sort_interval = 0
     b.system.sort_interval = 50
-    b.run_steps(52)  # sorted at step 50, while pair and wall contacts carry history
+    a.run_steps(52)
+    b.run_steps(52)
     assert np.any(b.state.pairs.hist) and np.any(b.state.pairs.wall_hist)
+    # Sorting waits for a list rebuild: none yet in this slow group, so one is forced, in
+    # both runs; in b it sorts (due since step 50) while contacts carry history.
+    assert b.state.sort_step == 0 and np.array_equal(b.state.particles.id, np.arange(5))
+    a.rebuild_neighbors()
+    b.rebuild_neighbors()
+    assert a.state.sort_step == 0 and b.state.sort_step == 52
     b.run_steps(248)
-    a.run_steps(300)
+    a.run_steps(248)
     pa, pb = a.state.particles, b.state.particles
     assert not np.array_equal(pb.id, np.arange(pb.n))  # rows really were reordered
     by_id = np.argsort(pb.id)

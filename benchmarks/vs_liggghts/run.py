@@ -46,9 +46,9 @@ The problem (both codes)
     limit mu = 0.5); no rolling resistance; velocity-Verlet; time step 1.52 us (lubdem's
     automatic dt: shortest collision time / 50), the same in both. Neighbour skin 0.3 mm
     (0.3 r), list rebuilt when a grain has moved half of it; spatial sorting at the codes'
-    defaults (lubdem every 1000 steps, ``run.sort_interval``, so at N = 1e4 the timed steps
-    include one re-sort with its list rebuild; LIGGGHTS' ``atom_modify sort`` only on
-    reneighbouring steps, of which the still bed has none). The bed is the simple cubic
+    defaults, in both only on list rebuilds (lubdem at the first rebuild 1000 steps or more
+    after the last sort, ``run.sort_interval``; LIGGGHTS' ``atom_modify sort``), of which the
+    still bed has none while timing. The bed is the simple cubic
     stack of ``benchmarks/dem_throughput.py`` (its ``lattice`` and ``make_simulation`` are
     imported, not copied): built in static equilibrium
     for k_n (each layer lowered by the overlap that carries the weight above it, lateral

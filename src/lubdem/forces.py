@@ -27,6 +27,13 @@ DIAG_NAMES = ("elastic_energy", "dashpot_dissipation", "lubrication_dissipation"
               "friction_dissipation")
 NDIAG = 4
 
+#: The contact kernel lets LLVM fuse a multiply and an add into one FMA instruction (rounded
+#: once, so at least as accurate): 13 % off the contact loop on an AVX-512 machine
+#: (docs/performance.md). No other fast-math assumption: the lubrication laws use infinities.
+#: Laws must not reuse a force's products in their energy outputs, or the forces would round
+#: differently with the bookkeeping on and off (tests/test_energy.py checks they do not).
+FMA = {"contract"}
+
 
 @njit(cache=True, inline="always")
 def loop_geometry(dim, box_len):
@@ -39,7 +46,7 @@ def loop_geometry(dim, box_len):
             1.0 / lz if lz > 0.0 else 0.0)
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(cache=True, parallel=True, error_model="numpy", fastmath=FMA)
 def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pairs,
                    wall_chunk_start, wall_point, wall_normal, wall_velocity, wall_type, model,
                    params, gap_range, box_len, dt, hist, wall_hist, fbuf, tbuf, diag):
@@ -74,8 +81,10 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
         loss_lub = 0.0
         loss_fric = 0.0
         for k in range(chunk_start[c], chunk_start[c + 1]):
-            i = pairs[k, 0]
-            j = pairs[k, 1]
+            # Unsigned rows: a signed index costs a negative-index wrap (shift, mask, add)
+            # on every array access.
+            i = np.uintp(pairs[k, 0])
+            j = np.uintp(pairs[k, 1])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = (x[j, zc] - x[i, zc]) * zf
@@ -148,8 +157,8 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 loss_fric += p_f
         # Wall candidates of this chunk's particles.
         for kw in range(wall_chunk_start[c], wall_chunk_start[c + 1]):
-            i = wall_pairs[kw, 0]
-            w = wall_pairs[kw, 1]
+            i = np.uintp(wall_pairs[kw, 0])
+            w = np.uintp(wall_pairs[kw, 1])
             ti = ptype[i]
             tw = wall_type[w]
             px = x[i, 0] - wall_point[w, 0]

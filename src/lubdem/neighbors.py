@@ -222,19 +222,23 @@ def _fill_sized(kernel, args, cap: int):
         cap = int(count * 1.25) + 16
 
 
-def _carry_history(old_keys, old_hist, new_keys, hist) -> None:
-    """Copy the rows of ``old_hist`` whose key reappears in ``new_keys`` into ``hist``."""
+def _carry_history(old_keys, old_rows, old_hist, new_keys, hist) -> None:
+    """Copy the rows ``old_rows`` of ``old_hist`` (keyed by ``old_keys``) whose key reappears
+    in ``new_keys`` into ``hist``. Gathered by index, without a copy of the old history: a
+    rebuild's peak memory is the two lists' history plus a few integers per pair."""
     if not old_keys.size:
         return
     order = np.argsort(old_keys)
-    pos = np.minimum(np.searchsorted(old_keys[order], new_keys), old_keys.size - 1)
-    hit = old_keys[order][pos] == new_keys
-    hist[: new_keys.size][hit] = old_hist[order][pos[hit]]
+    sorted_keys = old_keys[order]
+    pos = np.minimum(np.searchsorted(sorted_keys, new_keys), old_keys.size - 1)
+    hit = sorted_keys[pos] == new_keys
+    hist[: new_keys.size][hit] = old_hist[old_rows[order[pos[hit]]]]
 
 
 def _active(keys_fn, rows, hist):
-    live = np.any(hist != 0.0, axis=1)
-    return (keys_fn(rows[live]), hist[live]) if live.any() else (np.zeros(0, np.int64), hist[:0])
+    """(keys, list rows) of the entries with a non-zero history."""
+    live = np.flatnonzero(np.any(hist != 0.0, axis=1))
+    return keys_fn(rows[live]), live
 
 
 @dataclass
@@ -282,9 +286,9 @@ class PairList:
         """
         old_ids = ids if old_ids is None else old_ids
         n_walls = wall_point.shape[0]
-        old_keys, old_hist = _active(lambda r: pair_keys(old_ids, r), self.pairs[: self.npairs],
+        old_keys, old_rows = _active(lambda r: pair_keys(old_ids, r), self.pairs[: self.npairs],
                                      self.hist[: self.npairs])
-        old_wkeys, old_whist = _active(lambda r: wall_keys(old_ids, r, n_walls),
+        old_wkeys, old_wrows = _active(lambda r: wall_keys(old_ids, r, n_walls),
                                        self.wall_pairs[: self.nwall],
                                        self.wall_hist[: self.nwall])
 
@@ -295,13 +299,14 @@ class PairList:
             build_pair_list, (x, radius, ptype, ids, gap_range, self.skin, lo, cell_size, ncell,
                               box_len), max(self.pairs.shape[0], 8 * n, 16))
         hist = np.zeros((pairs.shape[0], HIST_SIZE))
-        _carry_history(old_keys, old_hist, pair_keys(ids, pairs[:npairs]), hist)
+        _carry_history(old_keys, old_rows, self.hist, pair_keys(ids, pairs[:npairs]), hist)
         wpairs, nwall = _fill_sized(
             build_wall_list, (x, radius, ptype, wall_point, wall_normal,
                               np.asarray(wall_type, np.int32), gap_range, self.skin),
             max(self.wall_pairs.shape[0], n, 16))
         whist = np.zeros((wpairs.shape[0], HIST_SIZE))
-        _carry_history(old_wkeys, old_whist, wall_keys(ids, wpairs[:nwall], n_walls), whist)
+        _carry_history(old_wkeys, old_wrows, self.wall_hist, wall_keys(ids, wpairs[:nwall],
+                                                                        n_walls), whist)
         self.pairs, self.npairs, self.hist = pairs, npairs, hist
         self.wall_pairs, self.nwall, self.wall_hist = wpairs, nwall, whist
         self.x_ref = x.copy()

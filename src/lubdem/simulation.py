@@ -57,9 +57,10 @@ class System:
     skin: float  # neighbour-list skin [m]
     threads: int = 1
     providers: list = field(default_factory=list)  # ForceProvider objects
-    #: Re-sort particle rows by neighbour cell every this many steps (0: never). The schedule
-    #: depends on the step count only, so a run stays reproducible whatever else triggers
-    #: neighbour-list rebuilds.
+    #: Re-sort particle rows by neighbour cell at the first neighbour-list rebuild at least
+    #: this many steps after the last sort (0: never), so a sort never costs a rebuild of its
+    #: own (as in LAMMPS and LIGGGHTS). The step of the last sort is part of the state: a
+    #: restarted run sorts at the same steps.
     sort_interval: int = 1000
     #: Book contact elastic energy and dissipation by mechanism; without it the energy terms
     #: read NaN and the contact kernel skips that arithmetic.
@@ -90,6 +91,7 @@ class RunState:
     pairs: PairList  # particle pairs and particle-wall candidates, with their history
     time: float = 0.0  # [s]
     step: int = 0
+    sort_step: int = 0  # step of the last spatial sort
     #: Integrated contact dissipation by mechanism [J] (``ENERGY_KEYS``).
     energy: dict = field(default_factory=lambda: {k: 0.0 for k in ENERGY_KEYS})
     rng_state: dict = field(default_factory=dict)
@@ -110,7 +112,8 @@ class RunState:
                   "pairs/builds": np.array(pl.builds),
                   "pairs/wall_pairs": pl.wall_pairs[: pl.nwall],
                   "pairs/wall_hist": pl.wall_hist[: pl.nwall], "pairs/wall_ref": pl.wall_ref,
-                  "time": np.array(self.time), "step": np.array(self.step)})
+                  "time": np.array(self.time), "step": np.array(self.step),
+                  "sort_step": np.array(self.sort_step)})
         d.update({f"energy/{k}": np.array(v) for k, v in self.energy.items()})
         d["rng_state"] = np.array(json.dumps(self.rng_state))
         return d
@@ -131,6 +134,7 @@ class RunState:
                       wall_ref=np.asarray(d["pairs/wall_ref"], float).copy())
         return cls(particles=particles, pairs=pl,
                    time=float(d["time"]), step=int(d["step"]),
+                   sort_step=int(d.get("sort_step", 0)),
                    energy={k.split("/", 1)[1]: float(v) for k, v in d.items()
                            if k.startswith("energy/")},
                    rng_state=json.loads(str(d["rng_state"])))
@@ -214,8 +218,13 @@ class Simulation:
         self._set_chunks()
 
     def rebuild_neighbors(self):
-        """Force a pair-list rebuild now (history is carried over)."""
-        self._rebuild()
+        """Rebuild the pair list now (history is carried over), sorting the rows first if a
+        sort is due (``System.sort_interval``)."""
+        interval = self.system.sort_interval
+        if interval and self.state.step - self.state.sort_step >= interval:
+            self.sort_particles()
+        else:
+            self._rebuild()
 
     # -- the step ------------------------------------------------------------------------
     def compute_forces(self, v, omega, kick: float = 0.0):
@@ -262,9 +271,6 @@ class Simulation:
         flight = dt != self.system.dt
         p = s.particles
         half = 0.5 * dt
-        interval = self.system.sort_interval
-        if interval and s.step and s.step % interval == 0:
-            self.sort_particles()
         if self.system.threads > 1:
             disp2 = advance_parallel(p.x, p.v, p.omega, p.force, p.torque, p.mass, p.inertia,
                                      dt, self._lo, self._box_len, s.pairs.x_ref, self._v_pred,
@@ -277,7 +283,7 @@ class Simulation:
         w = self.system.walls
         if s.pairs.needs_rebuild(disp2, w.points_at(s.time), w.normal,
                                  FLIGHT_REBUILD_MARGIN if flight else 1.0):
-            self._rebuild()
+            self.rebuild_neighbors()
         self.compute_forces(self._v_pred, self._w_pred, kick=half)
         if self._film_booking:
             pl = s.pairs
@@ -302,16 +308,21 @@ class Simulation:
     # -- particle order and removal -------------------------------------------------------------
     def sort_particles(self) -> None:
         """Reorder particle rows by neighbour cell (spatial locality) and rebuild the lists;
-        ids, history and physics are unchanged (only the summation order of forces is)."""
+        ids, history and physics are unchanged (only the summation order of forces is).
+        Also valid within a step, between ``advance`` and the force evaluation: the
+        predictor velocities follow their rows."""
         s = self.state
         p = s.particles
+        s.sort_step = s.step
         cutoff = list_cutoff(p.radius, self.system.tables.gap_range, s.pairs.skin)
         order = cell_order(p.x, cutoff, self._lo, self._box_len)
         if np.array_equal(order, np.arange(p.n)):
-            return  # already sorted
+            self._rebuild()  # already sorted
+            return
         old_ids = p.id.copy()
         p.permute(order)
-        s.pairs.x_ref[...] = s.pairs.x_ref[order]
+        for arr in (s.pairs.x_ref, self._v_pred, self._w_pred):
+            arr[...] = arr[order]
         self._rebuild(old_ids=old_ids)
 
     def remove_particles(self, remove: np.ndarray) -> int:

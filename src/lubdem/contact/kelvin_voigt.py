@@ -88,12 +88,15 @@ def spring_dashpot(delta, vn, k, zeta, m_eff, dt, state):
     The dashpot is weighted by the in-contact fraction phi of the kick interval (module doc);
     ``state`` is 0 before contact, else 1 + the fraction prepaid for the next interval.
     """
+    # The loss is cn (vn vn) dt, not (cn vn) vn dt: a product shared with the force would
+    # stop the compiler fusing it into an FMA there (forces.FMA) only with the bookkeeping
+    # on, and the trajectory would then depend on the bookkeeping at round-off level.
     cn = 2.0 * zeta * math.sqrt(m_eff * k)
     travel = abs(vn) * dt
     if state == 1.0 and 2.0 * delta >= travel and (
             vn >= 0.0 or (delta + vn * dt) * m_eff > 0.5 * k * delta * dt * dt):
         # Well inside the contact and staying there: phi = 1, no prepayment (same as below).
-        return k * delta + cn * vn, 0.5 * k * delta * delta, cn * vn * vn * dt, 1.0
+        return k * delta + cn * vn, 0.5 * k * delta * delta, cn * (vn * vn) * dt, 1.0
     ratio = delta / travel if travel > 0.0 else 1e300
     phi = min(1.0, 0.5 + ratio)
     if state == 0.0:
@@ -105,7 +108,7 @@ def spring_dashpot(delta, vn, k, zeta, m_eff, dt, state):
         prepay = min(1.0, max(0.0, ratio - 0.5))
         phi += prepay
     cn *= phi
-    return k * delta + cn * vn, 0.5 * k * delta * delta, cn * vn * vn * dt, 1.0 + prepay
+    return k * delta + cn * vn, 0.5 * k * delta * delta, cn * (vn * vn) * dt, 1.0 + prepay
 
 
 @njit(cache=True, inline="always", error_model="numpy")
