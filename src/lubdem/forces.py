@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from lubdem.contact.dispatch import FILM_SLOT, pair_law, param_row
+from lubdem.contact.dispatch import FILM_SLOT, pair_law, pair_law_common, param_row
 
 #: Diagnostics of one evaluation: elastic energy stored in contacts [J], and the energy
 #: dissipated over the step by dashpots, lubrication and friction [J].
@@ -46,6 +46,112 @@ def loop_geometry(dim, box_len):
             1.0 / lz if lz > 0.0 else 0.0)
 
 
+#: Pairs per block of the contact loop. The scratch of a block (NSCRATCH * BLOCK doubles,
+#: 20 KiB) stays in L1.
+BLOCK = 64
+
+# Scratch rows of a block. Gathered per pair: separation x_j - x_i, radii, squared reach,
+# relative velocity v_i - v_j, spins, masses, history slots 0-3. Written by the vectorised
+# law: force on i, n x f_t, lever arms, new history, film impulse, ok flag, energies.
+(_DX, _DY, _DZ, _RI, _RJ, _REACH2, _DVX, _DVY, _DVZ, _OIX, _OIY, _OIZ, _OJX, _OJY, _OJZ,
+ _MI, _MJ, _H0, _H1, _H2, _H3,
+ _FX, _FY, _FZ, _CX, _CY, _CZ, _LI, _LJ, _S0, _S1, _S2, _S3, _JF, _OK,
+ _EEL, _ELD, _ELL, _ELF, NSCRATCH) = range(40)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
+def block_d2(S, b):
+    """Squared centre distance of the pair in scratch column b."""
+    dx = S[_DX * BLOCK + b]
+    dy = S[_DY * BLOCK + b]
+    dz = S[_DZ * BLOCK + b]
+    return dx * dx + dy * dy + dz * dz
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
+def block_kinematics(S, b):
+    """(h, nx, ny, nz, vn, vtx, vty, vtz, li, lj, r_eff, m_eff) of the pair in scratch column
+    b: gap, unit normal, approach speed, tangential velocity of i's contact point relative to
+    j's, lever arms, reduced radius and mass (module doc)."""
+    dx = S[_DX * BLOCK + b]
+    dy = S[_DY * BLOCK + b]
+    dz = S[_DZ * BLOCK + b]
+    ri = S[_RI * BLOCK + b]
+    rj = S[_RJ * BLOCK + b]
+    d = math.sqrt(block_d2(S, b))
+    inv_d = 1.0 / d
+    nx = dx * inv_d
+    ny = dy * inv_d
+    nz = dz * inv_d
+    h = d - ri - rj
+    li = ri + 0.5 * h
+    lj = rj + 0.5 * h
+    wx = li * S[_OIX * BLOCK + b] + lj * S[_OJX * BLOCK + b]
+    wy = li * S[_OIY * BLOCK + b] + lj * S[_OJY * BLOCK + b]
+    wz = li * S[_OIZ * BLOCK + b] + lj * S[_OJZ * BLOCK + b]
+    rvx = S[_DVX * BLOCK + b] + (wy * nz - wz * ny)
+    rvy = S[_DVY * BLOCK + b] + (wz * nx - wx * nz)
+    rvz = S[_DVZ * BLOCK + b] + (wx * ny - wy * nx)
+    vn = rvx * nx + rvy * ny + rvz * nz
+    mi = S[_MI * BLOCK + b]
+    mj = S[_MJ * BLOCK + b]
+    return (h, nx, ny, nz, vn, rvx - vn * nx, rvy - vn * ny, rvz - vn * nz, li, lj,
+            ri * rj / (ri + rj), mi * mj / (mi + mj))
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
+def block_history(S, b):
+    return (S[_H0 * BLOCK + b], S[_H1 * BLOCK + b], S[_H2 * BLOCK + b], S[_H3 * BLOCK + b])
+
+
+@njit(cache=True, error_model="numpy", fastmath=FMA)
+def block_common_laws(S, model, p, dt, diag):
+    """Every pair of a block, all of one pair type (model id and parameter tuple p), on its
+    law's common path (``pair_law_common``), as one loop without branches that the compiler
+    vectorises (per-pair parameter rows would need gathers, which defeat it); the results go
+    to the output rows of S. Pairs beyond their reach get no force and a cleared history.
+    Energies only with diag."""
+    for b in range(BLOCK):
+        h, nx, ny, nz, vn, vtx, vty, vtz, li, lj, r_eff, m_eff = block_kinematics(S, b)
+        fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s, j_film, ok = pair_law_common(
+            model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p,
+            block_history(S, b))
+        if block_d2(S, b) >= S[_REACH2 * BLOCK + b]:
+            fn = ftx = fty = ftz = e_el = l_d = l_l = l_f = j_film = 0.0
+            s = (0.0, 0.0, 0.0, 0.0)
+            ok = True
+        S[_FX * BLOCK + b] = -fn * nx + ftx
+        S[_FY * BLOCK + b] = -fn * ny + fty
+        S[_FZ * BLOCK + b] = -fn * nz + ftz
+        S[_CX * BLOCK + b] = ny * ftz - nz * fty
+        S[_CY * BLOCK + b] = nz * ftx - nx * ftz
+        S[_CZ * BLOCK + b] = nx * fty - ny * ftx
+        S[_LI * BLOCK + b] = li
+        S[_LJ * BLOCK + b] = lj
+        S[_S0 * BLOCK + b] = s[0]
+        S[_S1 * BLOCK + b] = s[1]
+        S[_S2 * BLOCK + b] = s[2]
+        S[_S3 * BLOCK + b] = s[3]
+        S[_JF * BLOCK + b] = j_film
+        S[_OK * BLOCK + b] = 1.0 if ok else 0.0
+        if diag is not None:
+            S[_EEL * BLOCK + b] = e_el
+            S[_ELD * BLOCK + b] = l_d
+            S[_ELL * BLOCK + b] = l_l
+            S[_ELF * BLOCK + b] = l_f
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
+def block_full_law(S, b, model, dt, p, s):
+    """``block_common_laws``' outputs for one in-reach pair from the full law ``pair_law``:
+    (fx, fy, fz, cx, cy, cz, s_new, j_film, e_el, l_d, l_l, l_f)."""
+    h, nx, ny, nz, vn, vtx, vty, vtz, li, lj, r_eff, m_eff = block_kinematics(S, b)
+    fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_new, j_film = pair_law(
+        model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
+    return (-fn * nx + ftx, -fn * ny + fty, -fn * nz + ftz, ny * ftz - nz * fty,
+            nz * ftx - nx * ftz, nx * fty - ny * ftx, s_new, j_film, e_el, l_d, l_l, l_f)
+
+
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=FMA)
 def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pairs,
                    wall_chunk_start, wall_point, wall_normal, wall_velocity, wall_type, model,
@@ -57,6 +163,12 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
 
     With ``diag=None`` Numba prunes the energy bookkeeping at compile time, and the laws'
     energy outputs are never computed (about 10 % of a step in a dense bed).
+
+    Pairs go in blocks of BLOCK, in three passes over each: gather the pairs' particle data
+    into a scratch table; evaluate every pair's law on its common path in one vectorised loop
+    (``block_common_laws``); then, in list order, evaluate the full law for the pairs off that
+    path and scatter forces, torques and history. The common path computes the same
+    expressions as the full law, so the results do not depend on which path a pair took.
 
     x, v (n, dim); omega (n, 3); radius, mass (n,); ptype (n,); pairs (cap, 2) with
     chunk_start (nchunks + 1,) the pair ranges of each chunk; wall_pairs (capw, 2) the
@@ -80,81 +192,109 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
         loss_dash = 0.0
         loss_lub = 0.0
         loss_fric = 0.0
-        for k in range(chunk_start[c], chunk_start[c + 1]):
-            # Unsigned rows: a signed index costs a negative-index wrap (shift, mask, add)
-            # on every array access.
-            i = np.uintp(pairs[k, 0])
-            j = np.uintp(pairs[k, 1])
-            dx = x[j, 0] - x[i, 0]
-            dy = x[j, 1] - x[i, 1]
-            dz = (x[j, zc] - x[i, zc]) * zf
-            if periodic:
-                dx -= lx * np.rint(dx * ix)
-                dy -= ly * np.rint(dy * iy)
-                dz -= lz * np.rint(dz * iz)
-            ri = radius[i]
-            rj = radius[j]
-            ti = ptype[i]
-            tj = ptype[j]
-            reach = ri + rj + gap_range[ti, tj]
-            d2 = dx * dx + dy * dy + dz * dz
-            if d2 >= reach * reach:
-                for q in range(hist.shape[1]):
-                    hist[k, q] = 0.0
-                continue
-            d = math.sqrt(d2)
-            inv_d = 1.0 / d
-            nx = dx * inv_d
-            ny = dy * inv_d
-            nz = dz * inv_d
-            h = d - ri - rj
-            li = ri + 0.5 * h
-            lj = rj + 0.5 * h
-            # Relative velocity of i's contact point with respect to j's.
-            wx = li * omega[i, 0] + lj * omega[j, 0]
-            wy = li * omega[i, 1] + lj * omega[j, 1]
-            wz = li * omega[i, 2] + lj * omega[j, 2]
-            rvx = v[i, 0] - v[j, 0] + (wy * nz - wz * ny)
-            rvy = v[i, 1] - v[j, 1] + (wz * nx - wx * nz)
-            rvz = (v[i, zc] - v[j, zc]) * zf + (wx * ny - wy * nx)
-            vn = rvx * nx + rvy * ny + rvz * nz
-            vtx = rvx - vn * nx
-            vty = rvy - vn * ny
-            vtz = rvz - vn * nz
-            r_eff = ri * rj / (ri + rj)
-            m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
-            fn, ftx, fty, ftz, e_el, p_d, p_l, p_f, s, j_film = pair_law(
-                model[ti, tj], h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt,
-                param_row(params, ti * ntypes + tj),
-                (hist[k, 0], hist[k, 1], hist[k, 2], hist[k, 3], hist[k, FILM_SLOT]))
-            hist[k, 0] = s[0]
-            hist[k, 1] = s[1]
-            hist[k, 2] = s[2]
-            hist[k, 3] = s[3]
-            hist[k, FILM_SLOT] = j_film
-            fx = -fn * nx + ftx
-            fy = -fn * ny + fty
-            fz = -fn * nz + ftz
-            fb[i, 0] += fx
-            fb[i, 1] += fy
-            fb[i, 2] += fz
-            fb[j, 0] -= fx
-            fb[j, 1] -= fy
-            fb[j, 2] -= fz
-            cx = ny * ftz - nz * fty
-            cy = nz * ftx - nx * ftz
-            cz = nx * fty - ny * ftx
-            tb[i, 0] += li * cx
-            tb[i, 1] += li * cy
-            tb[i, 2] += li * cz
-            tb[j, 0] += lj * cx
-            tb[j, 1] += lj * cy
-            tb[j, 2] += lj * cz
-            if diag is not None:
-                e_elastic += e_el
-                loss_dash += p_d
-                loss_lub += p_l
-                loss_fric += p_f
+        # One flat table with rows BLOCK apart: the vectoriser then sees that its rows never
+        # overlap, where separate arrays would need run-time alias checks. The law runs over
+        # whole blocks; the columns past a short block hold an earlier pair, or ones, so they
+        # stay finite (the Python reference, NUMBA_DISABLE_JIT, raises on 1 / 0).
+        S = np.ones(NSCRATCH * BLOCK)
+        models = np.zeros(BLOCK, dtype=model.dtype)
+        rows = np.zeros(BLOCK, dtype=np.intp)
+        for k0 in range(chunk_start[c], chunk_start[c + 1], BLOCK):
+            m = min(BLOCK, chunk_start[c + 1] - k0)
+            uniform = True
+            for b in range(m):
+                # Unsigned rows: a signed index costs a negative-index wrap (shift, mask, add)
+                # on every array access.
+                k = k0 + b
+                i = np.uintp(pairs[k, 0])
+                j = np.uintp(pairs[k, 1])
+                dx = x[j, 0] - x[i, 0]
+                dy = x[j, 1] - x[i, 1]
+                dz = (x[j, zc] - x[i, zc]) * zf
+                if periodic:
+                    dx -= lx * np.rint(dx * ix)
+                    dy -= ly * np.rint(dy * iy)
+                    dz -= lz * np.rint(dz * iz)
+                S[_DX * BLOCK + b] = dx
+                S[_DY * BLOCK + b] = dy
+                S[_DZ * BLOCK + b] = dz
+                ri = radius[i]
+                rj = radius[j]
+                ti = ptype[i]
+                tj = ptype[j]
+                reach = ri + rj + gap_range[ti, tj]
+                S[_RI * BLOCK + b] = ri
+                S[_RJ * BLOCK + b] = rj
+                S[_REACH2 * BLOCK + b] = reach * reach
+                models[b] = model[ti, tj]
+                rows[b] = ti * ntypes + tj
+                uniform = uniform and rows[b] == rows[0]
+                S[_DVX * BLOCK + b] = v[i, 0] - v[j, 0]
+                S[_DVY * BLOCK + b] = v[i, 1] - v[j, 1]
+                S[_DVZ * BLOCK + b] = (v[i, zc] - v[j, zc]) * zf
+                S[_OIX * BLOCK + b] = omega[i, 0]
+                S[_OIY * BLOCK + b] = omega[i, 1]
+                S[_OIZ * BLOCK + b] = omega[i, 2]
+                S[_OJX * BLOCK + b] = omega[j, 0]
+                S[_OJY * BLOCK + b] = omega[j, 1]
+                S[_OJZ * BLOCK + b] = omega[j, 2]
+                S[_MI * BLOCK + b] = mass[i]
+                S[_MJ * BLOCK + b] = mass[j]
+                S[_H0 * BLOCK + b] = hist[k, 0]
+                S[_H1 * BLOCK + b] = hist[k, 1]
+                S[_H2 * BLOCK + b] = hist[k, 2]
+                S[_H3 * BLOCK + b] = hist[k, 3]
+            if uniform:
+                block_common_laws(S, models[0], param_row(params, rows[0]), dt, diag)
+            else:  # pairs of several types: the full law for each
+                S[_OK * BLOCK:(_OK + 1) * BLOCK] = 0.0
+            for b in range(m):
+                k = k0 + b
+                i = np.uintp(pairs[k, 0])
+                j = np.uintp(pairs[k, 1])
+                if S[_OK * BLOCK + b] != 0.0:
+                    fx = S[_FX * BLOCK + b]
+                    fy = S[_FY * BLOCK + b]
+                    fz = S[_FZ * BLOCK + b]
+                    cx = S[_CX * BLOCK + b]
+                    cy = S[_CY * BLOCK + b]
+                    cz = S[_CZ * BLOCK + b]
+                    s = (S[_S0 * BLOCK + b], S[_S1 * BLOCK + b], S[_S2 * BLOCK + b],
+                         S[_S3 * BLOCK + b])
+                    j_film = S[_JF * BLOCK + b]
+                    if diag is not None:
+                        e_elastic += S[_EEL * BLOCK + b]
+                        loss_dash += S[_ELD * BLOCK + b]
+                        loss_lub += S[_ELL * BLOCK + b]
+                        loss_fric += S[_ELF * BLOCK + b]
+                else:
+                    fx, fy, fz, cx, cy, cz, s, j_film, e_el, p_d, p_l, p_f = block_full_law(
+                        S, b, models[b], dt, param_row(params, rows[b]),
+                        block_history(S, b) + (hist[k, FILM_SLOT],))
+                    if diag is not None:
+                        e_elastic += e_el
+                        loss_dash += p_d
+                        loss_lub += p_l
+                        loss_fric += p_f
+                hist[k, 0] = s[0]
+                hist[k, 1] = s[1]
+                hist[k, 2] = s[2]
+                hist[k, 3] = s[3]
+                hist[k, FILM_SLOT] = j_film
+                fb[i, 0] += fx
+                fb[i, 1] += fy
+                fb[i, 2] += fz
+                fb[j, 0] -= fx
+                fb[j, 1] -= fy
+                fb[j, 2] -= fz
+                li = S[_LI * BLOCK + b]
+                lj = S[_LJ * BLOCK + b]
+                tb[i, 0] += li * cx
+                tb[i, 1] += li * cy
+                tb[i, 2] += li * cz
+                tb[j, 0] += lj * cx
+                tb[j, 1] += lj * cy
+                tb[j, 2] += lj * cz
         # Wall candidates of this chunk's particles.
         for kw in range(wall_chunk_start[c], wall_chunk_start[c + 1]):
             i = np.uintp(wall_pairs[kw, 0])

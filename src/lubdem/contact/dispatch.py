@@ -26,8 +26,8 @@ from __future__ import annotations
 
 from numba import njit
 
-from lubdem.contact.kelvin_voigt import kelvin_voigt_pair
-from lubdem.contact.lubrication import paper_film_force, rough_film_force
+from lubdem.contact.kelvin_voigt import kelvin_voigt_common, kelvin_voigt_pair
+from lubdem.contact.lubrication import film_is_idle, paper_film_force, rough_film_force
 
 KELVIN_VOIGT = 0
 LUBRICATION_PAPER = 1
@@ -59,6 +59,21 @@ def pair_law(model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
     # from the solid law's 4-tuple here trips Numba's parfor array analysis in the calling
     # loop. The film's loss is booked after the kick from that impulse (forces.film_work).
     return fn + f_film, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_kv, f_film * dt
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def pair_law_common(model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
+    """``pair_law`` on its common path, in straight-line code that the contact loop
+    vectorises: no film force over the step and the solid law on its common path
+    (``kelvin_voigt_common``). Returns ``pair_law``'s outputs and ok: equal to ``pair_law``'s
+    where ok is True, meaningless elsewhere (the loop then calls ``pair_law``). A model whose
+    law has no such path returns ok = False."""
+    fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_kv, ok = kelvin_voigt_common(
+        h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
+    if model != KELVIN_VOIGT:
+        ok = ok and film_is_idle(h, vn, dt, p)
+    # + 0.0: pair_law adds its (here zero) film force the same way.
+    return fn + 0.0, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_kv, 0.0, ok
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -28,7 +28,7 @@ import math
 import numpy as np
 from numba import njit
 
-from lubdem.contact.tangential import coulomb_spring
+from lubdem.contact.tangential import coulomb_spring, coulomb_spring_sticking
 
 # Columns of the parameter row.
 K_N = 0  # normal stiffness [N/m]
@@ -81,6 +81,20 @@ def collision_time(row: np.ndarray, m_eff: float) -> float:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def steady_dashpot(delta, vn, k, zeta, m_eff, dt, state):
+    """(steady, F_n [N], elastic energy [J], dashpot loss over the step [J]) of a contact
+    well inside its overlap and staying there over the kick interval (steady): phi = 1 and no
+    prepayment, so the new state is 1. ``spring_dashpot``'s arguments."""
+    # The loss is cn (vn vn) dt, not (cn vn) vn dt: a product shared with the force would
+    # stop the compiler fusing it into an FMA there (forces.FMA) only with the bookkeeping
+    # on, and the trajectory would then depend on the bookkeeping at round-off level.
+    cn = 2.0 * zeta * math.sqrt(m_eff * k)
+    steady = state == 1.0 and 2.0 * delta >= abs(vn) * dt and (
+        vn >= 0.0 or (delta + vn * dt) * m_eff > 0.5 * k * delta * dt * dt)
+    return steady, k * delta + cn * vn, 0.5 * k * delta * delta, cn * (vn * vn) * dt
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def spring_dashpot(delta, vn, k, zeta, m_eff, dt, state):
     """Return (F_n [N], elastic energy [J], dashpot loss over the step [J], new state) for
     overlap delta [m] and approach speed vn [m/s].
@@ -88,15 +102,11 @@ def spring_dashpot(delta, vn, k, zeta, m_eff, dt, state):
     The dashpot is weighted by the in-contact fraction phi of the kick interval (module doc);
     ``state`` is 0 before contact, else 1 + the fraction prepaid for the next interval.
     """
-    # The loss is cn (vn vn) dt, not (cn vn) vn dt: a product shared with the force would
-    # stop the compiler fusing it into an FMA there (forces.FMA) only with the bookkeeping
-    # on, and the trajectory would then depend on the bookkeeping at round-off level.
+    steady, fn, e_el, loss = steady_dashpot(delta, vn, k, zeta, m_eff, dt, state)
+    if steady:
+        return fn, e_el, loss, 1.0
     cn = 2.0 * zeta * math.sqrt(m_eff * k)
     travel = abs(vn) * dt
-    if state == 1.0 and 2.0 * delta >= travel and (
-            vn >= 0.0 or (delta + vn * dt) * m_eff > 0.5 * k * delta * dt * dt):
-        # Well inside the contact and staying there: phi = 1, no prepayment (same as below).
-        return k * delta + cn * vn, 0.5 * k * delta * delta, cn * (vn * vn) * dt, 1.0
     ratio = delta / travel if travel > 0.0 else 1e300
     phi = min(1.0, 0.5 + ratio)
     if state == 0.0:
@@ -108,7 +118,25 @@ def spring_dashpot(delta, vn, k, zeta, m_eff, dt, state):
         prepay = min(1.0, max(0.0, ratio - 0.5))
         phi += prepay
     cn *= phi
-    return k * delta + cn * vn, 0.5 * k * delta * delta, cn * (vn * vn) * dt, 1.0 + prepay
+    return k * delta + cn * vn, e_el, cn * (vn * vn) * dt, 1.0 + prepay
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def kelvin_voigt_common(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
+    """``kelvin_voigt_pair`` on its common path, in straight-line code that a compiler can
+    vectorise: no contact, or a steady contact whose spring sticks and needs no rescale.
+    Returns the law's outputs and ok; they equal ``kelvin_voigt_pair``'s where ok is True and
+    are meaningless elsewhere."""
+    kn = p[K_N] + p[K_N_PER_MASS] * m_eff
+    steady, fn, e_n, l_n = steady_dashpot(-h, vn, kn, p[ZETA], m_eff, dt, s[3])
+    kt = p[KT_RATIO] * kn
+    ct = 2.0 * p[ZETA_T] * math.sqrt(m_eff * kt) if p[ZETA_T] != 0.0 else 0.0
+    ftx, fty, ftz, e_t, l_t, l_f, sx, sy, sz, sticks = coulomb_spring_sticking(
+        nx, ny, nz, vtx, vty, vtz, fn, kt, ct, p[FRICTION], dt, s[0], s[1], s[2])
+    if h >= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0), True
+    return (fn, ftx, fty, ftz, e_n + e_t, l_n + l_t, 0.0, l_f, (sx, sy, sz, 1.0),
+            steady and sticks)
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -119,6 +119,15 @@ def rough_film_integral(h_start, h_end, h0, hm):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def film_is_idle(h, vn, dt, p):
+    """True where both film laws give exactly no force: the gap stays in overlap
+    (h + |v_n| dt/2 <= 0) or beyond the shells (h - |v_n| dt/2 >= h_0) over the kick interval,
+    so both ends of the film integral clamp to the same value."""
+    half = 0.5 * abs(vn) * dt
+    return h + half <= 0.0 or h - half >= p[SHELL_GAP]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def film_impulse_force(film, vn, r_eff, m_eff, dt, p):
     """F_lub [N] from the film integral over the kick interval. Its energy loss is booked
     after the kick, from the impulse F dt the loop stores (``forces.film_work``)."""

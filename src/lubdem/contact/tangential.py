@@ -14,41 +14,24 @@ import math
 from numba import njit
 
 
+#: Relative shortening sn^2 / s2 of a projected spring below which the rescale to its old
+#: length is skipped: it would multiply by 1 to double precision.
+RESCALE_THRESHOLD = 1e-16
+
+
 @njit(cache=True, inline="always", error_model="numpy")
-def coulomb_spring(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, sx, sy, sz):
-    """Return (ftx, fty, ftz, elastic_energy, damping_loss, friction_loss, sx, sy, sz).
-
-    The two losses [J] are the energy dissipated over this step: the work of the tangential
-    force on the slip minus the change of the spring's stored energy.
-
-    n: unit normal; v_t [m/s]: tangential velocity of i's contact point relative to j's;
-    fn [N]: normal force (repulsive > 0); kt [N/m], ct [N s/m], mu [-]; dt [s];
-    s = xi [m]: the spring of the previous step, returned updated.
-    """
+def project_spring(nx, ny, nz, sx, sy, sz):
+    """(s2, sn, px, py, pz): |xi|^2 of the old spring, its normal component and its projection
+    onto the current tangent plane (not yet rescaled)."""
     s2 = sx * sx + sy * sy + sz * sz
-    e_old = 0.5 * kt * s2  # the rotation below keeps |xi|
-    if s2 > 0.0:
-        sn = sx * nx + sy * ny + sz * nz
-        px = sx - sn * nx
-        py = sy - sn * ny
-        pz = sz - sn * nz
-        if sn * sn <= 1e-16 * s2:
-            # Projection shortens xi by a relative sn^2 / (2 s2) < 1e-16, below double
-            # precision: the rescale below would multiply by 1. Skip its sqrt and division.
-            sx = px
-            sy = py
-            sz = pz
-        else:
-            p2 = px * px + py * py + pz * pz
-            if p2 > 0.0:
-                scale = math.sqrt(s2 / p2)
-                sx = px * scale
-                sy = py * scale
-                sz = pz * scale
-            else:
-                sx = 0.0
-                sy = 0.0
-                sz = 0.0
+    sn = sx * nx + sy * ny + sz * nz
+    return s2, sn, sx - sn * nx, sy - sn * ny, sz - sn * nz
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def trial_spring(vtx, vty, vtz, kt, ct, dt, sx, sy, sz):
+    """(sx, sy, sz, ftx, fty, ftz, ft2): the rotated spring incremented by the slip, and the
+    trial force -k_t xi - c_t v_t with its squared magnitude."""
     sx += vtx * dt
     sy += vty * dt
     sz += vtz * dt
@@ -59,14 +42,56 @@ def coulomb_spring(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, sx, sy, sz):
         ftx -= ct * vtx
         fty -= ct * vty
         ftz -= ct * vtz
-    ft2 = ftx * ftx + fty * fty + ftz * ftz
+    return sx, sy, sz, ftx, fty, ftz, ftx * ftx + fty * fty + ftz * ftz
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def spring_energy(vtx, vty, vtz, ftx, fty, ftz, kt, dt, sx, sy, sz, s2_old):
+    """(elastic energy [J], loss over the step [J]): the loss is the work taken from the
+    relative motion minus the spring's energy gain, so the energy budget closes."""
+    e_el = 0.5 * kt * (sx * sx + sy * sy + sz * sz)
+    return e_el, -(ftx * vtx + fty * vty + ftz * vtz) * dt - (e_el - 0.5 * kt * s2_old)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def coulomb_spring_sticking(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, sx, sy, sz):
+    """``coulomb_spring`` on its common path, in straight-line code that a compiler can
+    vectorise: a spring that needs no rescale after its rotation and sticks. Returns
+    ``coulomb_spring``'s outputs and ok; they are equal to its outputs where ok is True and
+    meaningless elsewhere."""
+    s2, sn, px, py, pz = project_spring(nx, ny, nz, sx, sy, sz)
+    sx, sy, sz, ftx, fty, ftz, ft2 = trial_spring(vtx, vty, vtz, kt, ct, dt, px, py, pz)
+    ftmax = mu * fn if fn > 0.0 else 0.0
+    ok = sn * sn <= RESCALE_THRESHOLD * s2 and ft2 <= ftmax * ftmax
+    e_el, loss = spring_energy(vtx, vty, vtz, ftx, fty, ftz, kt, dt, sx, sy, sz, s2)
+    return ftx, fty, ftz, e_el, loss, 0.0, sx, sy, sz, ok
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def coulomb_spring(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, sx, sy, sz):
+    """Return (ftx, fty, ftz, elastic_energy, damping_loss, friction_loss, sx, sy, sz).
+
+    The two losses [J] are the energy dissipated over this step: the work of the tangential
+    force on the slip minus the change of the spring's stored energy; sliding counts as
+    friction, sticking as tangential damping.
+
+    n: unit normal; v_t [m/s]: tangential velocity of i's contact point relative to j's;
+    fn [N]: normal force (repulsive > 0); kt [N/m], ct [N s/m], mu [-]; dt [s];
+    s = xi [m]: the spring of the previous step, returned updated.
+    """
+    s2, sn, px, py, pz = project_spring(nx, ny, nz, sx, sy, sz)
+    if sn * sn > RESCALE_THRESHOLD * s2:
+        # Rescale to the old length (the rotation keeps |xi|).
+        p2 = px * px + py * py + pz * pz
+        scale = math.sqrt(s2 / p2) if p2 > 0.0 else 0.0
+        px *= scale
+        py *= scale
+        pz *= scale
+    sx, sy, sz, ftx, fty, ftz, ft2 = trial_spring(vtx, vty, vtz, kt, ct, dt, px, py, pz)
     ftmax = mu * fn if fn > 0.0 else 0.0
     sliding = ft2 > ftmax * ftmax
     if sliding:
-        if ft2 > 0.0:
-            scale = ftmax / math.sqrt(ft2)
-        else:
-            scale = 0.0
+        scale = ftmax / math.sqrt(ft2) if ft2 > 0.0 else 0.0
         ftx *= scale
         fty *= scale
         ftz *= scale
@@ -74,10 +99,7 @@ def coulomb_spring(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, sx, sy, sz):
             sx = -ftx / kt
             sy = -fty / kt
             sz = -ftz / kt
-    e_el = 0.5 * kt * (sx * sx + sy * sy + sz * sz)
-    # Loss = work taken from the relative motion minus the spring's energy gain, so the energy
-    # budget closes: sliding counts as friction, sticking as tangential damping.
-    loss = -(ftx * vtx + fty * vty + ftz * vtz) * dt - (e_el - e_old)
+    e_el, loss = spring_energy(vtx, vty, vtz, ftx, fty, ftz, kt, dt, sx, sy, sz, s2)
     if sliding:
         return ftx, fty, ftz, e_el, 0.0, loss, sx, sy, sz
     return ftx, fty, ftz, e_el, loss, 0.0, sx, sy, sz
