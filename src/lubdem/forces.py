@@ -395,33 +395,47 @@ def film_work(x, v, pairs, npairs, hist, wall_pairs, nwall, wall_hist, wall_norm
     return total
 
 
+@njit(cache=True, inline="always")
+def take_chunk_sum(buf, i, a):
+    """Sum over the chunks of buf[:, i, a], in chunk order, leaving zeros."""
+    f = buf[0, i, a]
+    buf[0, i, a] = 0.0
+    for c in range(1, buf.shape[0]):
+        f += buf[c, i, a]
+        buf[c, i, a] = 0.0
+    return f
+
+
 @njit(cache=True)
 def sum_and_kick_range(start, stop, fbuf, tbuf, force, torque, v, omega, mass, inertia, h):
     """``add_chunks_and_kick`` for the particle rows start..stop-1."""
-    nchunks = fbuf.shape[0]
-    dim = force.shape[1]
+    # The axes written out, as in integrate.advance_range: in 2D the third reads column 1
+    # (the buffers' column 2 holds zeros there) and is written first, then overwritten.
+    zc = min(2, force.shape[1] - 1)
     for i in range(start, stop):
-        for a in range(dim):
-            f = fbuf[0, i, a]
-            fbuf[0, i, a] = 0.0
-            for c in range(1, nchunks):
-                f += fbuf[c, i, a]
-                fbuf[c, i, a] = 0.0
-            force[i, a] = f
-        for a in range(3):
-            t = tbuf[0, i, a]
-            tbuf[0, i, a] = 0.0
-            for c in range(1, nchunks):
-                t += tbuf[c, i, a]
-                tbuf[c, i, a] = 0.0
-            torque[i, a] = t
+        fx = take_chunk_sum(fbuf, i, 0)
+        fy = take_chunk_sum(fbuf, i, 1)
+        fz = take_chunk_sum(fbuf, i, 2)
+        force[i, zc] = fz
+        force[i, 1] = fy
+        force[i, 0] = fx
+        tx = take_chunk_sum(tbuf, i, 0)
+        ty = take_chunk_sum(tbuf, i, 1)
+        tz = take_chunk_sum(tbuf, i, 2)
+        torque[i, 0] = tx
+        torque[i, 1] = ty
+        torque[i, 2] = tz
         if h != 0.0:
             im = h / mass[i]
-            for a in range(dim):
-                v[i, a] += im * force[i, a]
+            vz = v[i, zc] + im * fz
+            vy = v[i, 1] + im * fy
+            v[i, 0] += im * fx
+            v[i, zc] = vz
+            v[i, 1] = vy
             ii = h / inertia[i]
-            for a in range(3):
-                omega[i, a] += ii * torque[i, a]
+            omega[i, 0] += ii * tx
+            omega[i, 1] += ii * ty
+            omega[i, 2] += ii * tz
 
 
 @njit(cache=True)

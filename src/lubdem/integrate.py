@@ -23,30 +23,54 @@ import numpy as np
 from numba import njit, prange
 
 
+@njit(cache=True, inline="always")
+def kick_drift(x, v, f, im, dt, lo, length, x_ref):
+    """One coordinate of ``advance``: (v_half, v_pred, x_new, x_new - x_ref) for position x,
+    velocity v, force f, im = dt / (2 m), origin lo and period length (0: not periodic)."""
+    dv = im * f
+    vh = v + dv
+    xa = x + dt * vh
+    if length > 0.0:
+        xa = lo + (xa - lo) - length * math.floor((xa - lo) / length)
+    dx = xa - x_ref
+    if length > 0.0:
+        dx -= length * np.rint(dx / length)
+    return vh, vh + dv, xa, dx
+
+
 @njit(cache=True)
 def advance_range(start, stop, x, v, omega, force, torque, mass, inertia, dt, lo, box_len,
                   x_ref, v_pred, omega_pred):
     """``advance`` for the particle rows start..stop-1; returns their largest squared
     displacement since ``x_ref`` [m^2]."""
+    # The three axes written out (a loop over a run-time dim costs a quarter of the pass):
+    # in 2D the third reads column 1 and is weighted 0, and the writes go z first, so that
+    # column 1 ends up holding y.
     dim = x.shape[1]
+    zc = min(2, dim - 1)
+    zf = 1.0 if dim == 3 else 0.0
+    lz = lo[zc]
+    len_z = box_len[2] * zf
     half = 0.5 * dt
     best = 0.0
     for i in range(start, stop):
         im = half / mass[i]
-        d2 = 0.0
-        for a in range(dim):
-            dv = im * force[i, a]
-            vh = v[i, a] + dv
-            v[i, a] = vh
-            v_pred[i, a] = vh + dv
-            xa = x[i, a] + dt * vh
-            if box_len[a] > 0.0:
-                xa = lo[a] + (xa - lo[a]) - box_len[a] * math.floor((xa - lo[a]) / box_len[a])
-            x[i, a] = xa
-            dx = xa - x_ref[i, a]
-            if box_len[a] > 0.0:
-                dx -= box_len[a] * np.rint(dx / box_len[a])
-            d2 += dx * dx
+        vx, px, xx, dx = kick_drift(x[i, 0], v[i, 0], force[i, 0], im, dt, lo[0], box_len[0],
+                                    x_ref[i, 0])
+        vy, py, xy, dy = kick_drift(x[i, 1], v[i, 1], force[i, 1], im, dt, lo[1], box_len[1],
+                                    x_ref[i, 1])
+        vz, pz, xz, dz = kick_drift(x[i, zc], v[i, zc], force[i, zc], im, dt, lz, len_z,
+                                    x_ref[i, zc])
+        v[i, zc] = vz
+        v[i, 1] = vy
+        v[i, 0] = vx
+        v_pred[i, zc] = pz
+        v_pred[i, 1] = py
+        v_pred[i, 0] = px
+        x[i, zc] = xz
+        x[i, 1] = xy
+        x[i, 0] = xx
+        d2 = dx * dx + dy * dy + zf * (dz * dz)
         if d2 > best:
             best = d2
         ii = half / inertia[i]
