@@ -84,7 +84,35 @@ def test_parallel_integration_passes_equal_the_serial_ones_bitwise():
         common = (x, v, w, f, t, m, inertia, 1e-3, np.zeros(3), box, args[0], vp, wp)
         d2 = advance_parallel(*common, 2) if parallel else advance(*common)
         kick = add_chunks_and_kick_parallel if parallel else add_chunks_and_kick
-        kick(fbuf, tbuf, f, t, v, w, m, inertia, 5e-4)
+        kick(fbuf, tbuf, f, t, v, w, m, inertia, 5e-4, np.array([0.0, 0.0, -9.81]))
         runs.append((d2, x, v, w, vp, wp, f, t, fbuf, tbuf))
     for a, b in zip(*runs):
         assert np.array_equal(a, b)
+
+
+class NoForce:
+    """A provider that adds nothing: listed first, it moves gravity off the first place."""
+
+    def add(self, state, v, omega, t, force, torque):
+        pass
+
+
+def test_gravity_left_in_the_buffer_equals_adding_it_each_step():
+    """The sum pass leaves m g in the first buffer for a gravity provider listed first (the
+    gravity pass is skipped); with gravity listed second it is added each step instead. Both
+    give the same numbers, across a spatial sort and a particle removal. b's provider list
+    changes after its first evaluation had left m g in the buffer: that must not count twice."""
+    a, b = sliding_group(), sliding_group()
+    b.system.providers.insert(0, NoForce())
+    for sim in (a, b):
+        sim.system.sort_interval = 50
+        sim.run_steps(60)
+        sim.rebuild_neighbors()  # sorts (due since step 50) between the preload and its use
+        sim.run_steps(40)
+        sim.remove_particles(sim.state.particles.id == 2)
+        sim.run_steps(40)
+    assert a._preloaded is a.system.providers[0] and b._preloaded is None
+    assert not np.array_equal(a.state.particles.id, np.arange(4))  # the rows were sorted
+    np.testing.assert_array_equal(a._fbuf[0, :, 2], a.state.particles.mass * -9.81)
+    for key in ("x", "v", "omega", "force", "torque"):
+        assert np.array_equal(getattr(a.state.particles, key), getattr(b.state.particles, key))

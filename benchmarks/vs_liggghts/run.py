@@ -674,9 +674,9 @@ def profile_case(n: int, steps: int, relax: int, threads: int = 1) -> dict:
         return wrapper
 
     names = {"contact_forces": "contact loop (pairs + walls)",
-             "add_chunks_and_kick": "sum force buffers + closing half kick",
+             "add_chunks_and_kick": "sum force buffers + closing half kick (+ next m g)",
              "advance": "half kick, drift, predictor, displacement",
-             "add_acceleration": "gravity"}
+             "add_acceleration": "gravity (first step only: then left by the sum)"}
     for k in names:
         setattr(simmod, k, timed(k, getattr(simmod, k)))
     pl_cls = type(sim.state.pairs)

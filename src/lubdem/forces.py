@@ -396,10 +396,11 @@ def film_work(x, v, pairs, npairs, hist, wall_pairs, nwall, wall_hist, wall_norm
 
 
 @njit(cache=True, inline="always")
-def take_chunk_sum(buf, i, a):
-    """Sum over the chunks of buf[:, i, a], in chunk order, leaving zeros."""
+def take_chunk_sum(buf, i, a, reset):
+    """Sum over the chunks of buf[:, i, a], in chunk order, leaving ``reset`` in chunk 0 and
+    zeros in the others."""
     f = buf[0, i, a]
-    buf[0, i, a] = 0.0
+    buf[0, i, a] = reset
     for c in range(1, buf.shape[0]):
         f += buf[c, i, a]
         buf[c, i, a] = 0.0
@@ -407,26 +408,28 @@ def take_chunk_sum(buf, i, a):
 
 
 @njit(cache=True)
-def sum_and_kick_range(start, stop, fbuf, tbuf, force, torque, v, omega, mass, inertia, h):
+def sum_and_kick_range(start, stop, fbuf, tbuf, force, torque, v, omega, mass, inertia, h,
+                       g):
     """``add_chunks_and_kick`` for the particle rows start..stop-1."""
     # The axes written out, as in integrate.advance_range: in 2D the third reads column 1
     # (the buffers' column 2 holds zeros there) and is written first, then overwritten.
     zc = min(2, force.shape[1] - 1)
     for i in range(start, stop):
-        fx = take_chunk_sum(fbuf, i, 0)
-        fy = take_chunk_sum(fbuf, i, 1)
-        fz = take_chunk_sum(fbuf, i, 2)
+        m = mass[i]
+        fx = take_chunk_sum(fbuf, i, 0, m * g[0])
+        fy = take_chunk_sum(fbuf, i, 1, m * g[1])
+        fz = take_chunk_sum(fbuf, i, 2, m * g[2])
         force[i, zc] = fz
         force[i, 1] = fy
         force[i, 0] = fx
-        tx = take_chunk_sum(tbuf, i, 0)
-        ty = take_chunk_sum(tbuf, i, 1)
-        tz = take_chunk_sum(tbuf, i, 2)
+        tx = take_chunk_sum(tbuf, i, 0, 0.0)
+        ty = take_chunk_sum(tbuf, i, 1, 0.0)
+        tz = take_chunk_sum(tbuf, i, 2, 0.0)
         torque[i, 0] = tx
         torque[i, 1] = ty
         torque[i, 2] = tz
         if h != 0.0:
-            im = h / mass[i]
+            im = h / m
             vz = v[i, zc] + im * fz
             vy = v[i, 1] + im * fy
             v[i, 0] += im * fx
@@ -439,21 +442,24 @@ def sum_and_kick_range(start, stop, fbuf, tbuf, force, torque, v, omega, mass, i
 
 
 @njit(cache=True)
-def add_chunks_and_kick(fbuf, tbuf, force, torque, v, omega, mass, inertia, h):
+def add_chunks_and_kick(fbuf, tbuf, force, torque, v, omega, mass, inertia, h, g):
     """force (n, dim) = the chunk buffers summed in chunk order, likewise torque (n, 3), and
-    the buffers reset to zero for the next evaluation; then, if h != 0, the closing half kick
-    v += h F/m, omega += h T/I in the same pass."""
-    sum_and_kick_range(0, force.shape[0], fbuf, tbuf, force, torque, v, omega, mass, inertia, h)
+    the buffers reset for the next evaluation: to zero, except chunk 0's force, which is set
+    to m g for the acceleration g (3,) [m/s^2] (zeros: none), the body force that evaluation
+    would add first (``Simulation`` skips its gravity provider then). If h != 0, the closing
+    half kick v += h F/m, omega += h T/I in the same pass."""
+    sum_and_kick_range(0, force.shape[0], fbuf, tbuf, force, torque, v, omega, mass, inertia, h,
+                       g)
 
 
 @njit(cache=True, parallel=True)
-def add_chunks_and_kick_parallel(fbuf, tbuf, force, torque, v, omega, mass, inertia, h):
+def add_chunks_and_kick_parallel(fbuf, tbuf, force, torque, v, omega, mass, inertia, h, g):
     """``add_chunks_and_kick`` on threads, one particle range per chunk buffer: the same
     numbers (each particle independent, chunk order kept)."""
     nchunks, n, _ = fbuf.shape
     for c in prange(nchunks):
         sum_and_kick_range(c * n // nchunks, (c + 1) * n // nchunks, fbuf, tbuf, force, torque,
-                           v, omega, mass, inertia, h)
+                           v, omega, mass, inertia, h, g)
 
 
 def chunk_bounds(pairs: np.ndarray, npairs: int, n: int, nchunks: int,

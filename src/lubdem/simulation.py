@@ -171,6 +171,10 @@ class Simulation:
 
     A state at step 0 gets its pair list and initial forces computed here; a later state (for
     example ``RunState.from_dict`` of a saved one) continues exactly where it stopped.
+
+    Between steps the first force buffer holds the next evaluation's weights m g (see
+    ``compute_forces``): change particle masses or row order only through this class's
+    methods (``sort_particles``, ``remove_particles``), which account for it.
     """
 
     def __init__(self, system: System, state: RunState,
@@ -203,6 +207,22 @@ class Simulation:
         self._film_booking = self.system.track_energy and self.system.has_film
         self._v_pred = np.empty_like(p.v)
         self._w_pred = np.empty_like(p.omega)
+        # The gravity provider whose m g the first buffer holds (compute_forces), if any.
+        self._preloaded = None
+        self._no_body = np.zeros(3)
+
+    @staticmethod
+    def _padded_g(gravity: "Gravity") -> np.ndarray:
+        """gravity.g as a (3,) array, read afresh each step (g may be changed in place)."""
+        g3 = np.zeros(3)
+        g3[: gravity.g.shape[0]] = gravity.g
+        return g3
+
+    def _drop_preload(self):
+        """Clear the m g the last sum pass left in the first buffer (rows or masses moved)."""
+        if self._preloaded is not None:
+            self._fbuf[0].fill(0.0)
+            self._preloaded = None
 
     def _set_chunks(self):
         pl, n, nchunks = self.state.pairs, self.state.particles.n, self._fbuf.shape[0]
@@ -238,15 +258,26 @@ class Simulation:
         # Contacts always see system.dt: free-flight steps have no listed pairs.
         # Body forces go into the first chunk buffer (zero between evaluations), contacts add
         # to it, and one pass sums the buffers into the state and kicks.
-        for prov in st.providers:
+        providers = st.providers
+        if providers and providers[0] is self._preloaded:
+            providers = providers[1:]  # the last sum left this gravity's m g in the buffer
+        else:
+            self._drop_preload()  # the providers changed since
+        for prov in providers:
             prov.add(p, v, omega, s.time, self._fbuf[0, :, : p.dim], self._tbuf[0])
         contact_forces(p.x, v, omega, p.radius, p.mass, p.type, pl.pairs, self._chunks,
                        pl.wall_pairs, self._wall_chunks, w.points_at(s.time), w.normal,
                        w.velocity, w.type, st.tables.model, st.tables.flat_params,
                        st.tables.gap_range, self._box_len, st.dt, pl.hist, pl.wall_hist,
                        self._fbuf, self._tbuf, self._diag)
+        # The sum pass resets the first buffer to the next evaluation's m g of a gravity
+        # provider listed first: the same numbers as adding it to zeros, without a pass.
+        first = st.providers[0] if st.providers else None
+        self._preloaded = first if isinstance(first, Gravity) else None
+        g = self._no_body if self._preloaded is None else self._padded_g(self._preloaded)
         summing = add_chunks_and_kick_parallel if st.threads > 1 else add_chunks_and_kick
-        summing(self._fbuf, self._tbuf, p.force, p.torque, p.v, p.omega, p.mass, p.inertia, kick)
+        summing(self._fbuf, self._tbuf, p.force, p.torque, p.v, p.omega, p.mass, p.inertia, kick,
+                g)
         d = self._diag.sum(axis=0) if self._diag is not None else np.full(NDIAG, np.nan)
         for k, name in enumerate(DIAG_NAMES):
             self.diagnostics[name] = float(d[k])
@@ -320,6 +351,7 @@ class Simulation:
             self._rebuild()  # already sorted
             return
         old_ids = p.id.copy()
+        self._drop_preload()
         p.permute(order)
         for arr in (s.pairs.x_ref, self._v_pred, self._w_pred):
             arr[...] = arr[order]
