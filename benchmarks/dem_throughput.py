@@ -11,7 +11,8 @@ The problem
     place a model's contact section is written; ``--model`` picks one): Kelvin-Voigt with
     restitution 0.5, friction 0.5, k_n = 1e4 N/m (k_t = 2/7 k_n), or ``lubrication_rough``
     with the same solid contact in water (mu = 1e-3 Pa s) and a 0.1 mm lubrication shell per
-    grain, so every listed pair also carries a squeeze film; dt automatic, shortest
+    grain, so every listed pair also carries a squeeze film (``lubrication_rough_film_only``:
+    the same without the water's drag and buoyancy on the grains); dt automatic, shortest
     collision time / 50 (about 1.5 us); gravity -9.81 m/s^2 along z; plane walls on the six
     faces of the box (``domain.walls = true``; the walls carry no lubrication shell). The run
     is set up through ``lubdem.config.parse_config`` + ``lubdem.builder.build`` (walls, tables, dt, skin
@@ -105,9 +106,15 @@ CONTACT_MODELS: dict[str, dict] = {
     # The same solid contact in water, with a squeeze film inside a 0.1 mm shell per grain.
     "lubrication_rough": {"model": "lubrication_rough", "restitution": 0.5,
                           "wet_friction": 0.5, "stiffness": 1e4},
+    # The same again, without the fluid's drag and buoyancy on the grains: only the contact
+    # model differs from the Kelvin-Voigt bed (the film still sees the water's viscosity).
+    "lubrication_rough_film_only": {"model": "lubrication_rough", "restitution": 0.5,
+                                    "wet_friction": 0.5, "stiffness": 1e4},
 }
 #: Fluid and lubrication shell [m] of the grains, for the lubricated models.
 FLUID = {"viscosity": 1e-3, "density": 1000.0}
+FLUID_BY_MODEL = {"lubrication_rough": FLUID,
+                  "lubrication_rough_film_only": {**FLUID, "drag": False, "buoyancy": False}}
 SHELL = 1e-4
 
 
@@ -228,7 +235,7 @@ def make_simulation(n: int, threads: int, model: str, kind: str, energy_budget: 
         "materials": [{"name": "grain", "density": DENSITY,
                        **({"lubrication_shell": SHELL} if lubricated else {})},
                       {"name": "wall"}],
-        **({"fluid": FLUID} if lubricated else {}),
+        **({"fluid": FLUID_BY_MODEL[model]} if lubricated else {}),
         "contact": contact,
         # One placeholder grain: the builder derives dt, skin, walls and gravity from it;
         # the bed itself (monodisperse, same material) replaces it below.

@@ -23,9 +23,10 @@ What it measures
       3 x 32 MB arrays) is printed for context. Both with each Numba threading layer of
       ``--threading-layer`` (omp, tbb: Numba takes TBB by default once libtbb is installed,
       which the liggghts package does; everything else runs with the first, omp);
-    * lubdem with ``lubrication_rough`` (the same solid contact in water with a 0.1 mm
-      lubrication shell per grain, so every listed pair also evaluates the squeeze film)
-      against Kelvin-Voigt, one thread;
+    * lubdem with ``lubrication_rough`` (the same solid contact with a 0.1 mm lubrication
+      shell per grain, so every listed pair also evaluates the squeeze film) against
+      Kelvin-Voigt, one thread: with only the contact model changed (film only), and in
+      water (the fluid's drag and buoyancy on every grain as well);
     * a check that both codes run the same physics: after the timed steps each code's final
       positions and velocities are compared (the same function, on both): mean grain-grain
       contacts per grain (Z), wall contacts per grain, largest speed, and the largest
@@ -146,6 +147,11 @@ LATTICE = "sc"
 POISSON = 0.3  # LIGGGHTS poissonsRatio (any value: the Young's moduli absorb it)
 CHAR_VELOCITY = 1.0  # LIGGGHTS characteristicVelocity [m/s] (likewise)
 BASELINE_N = bench.BASELINE_N
+#: The lubricated lubdem cases (dem_throughput model -> key prefix in the JSON extras): the
+#: film alone (only the contact model differs from the Kelvin-Voigt bed), and the same in water
+#: (with the fluid's drag and buoyancy on the grains, as the earlier versions measured).
+LUBRICATED = {"lubrication_rough_film_only": "lubrication_film_only",
+              "lubrication_rough": "lubrication"}
 SCALING_PNG = HERE / "scaling.png"
 MARKER, ACK = "timed_done", "ack"
 #: Numba threading layers for the two-thread cases; the first is used for everything else.
@@ -712,7 +718,8 @@ def compare(args) -> None:
     # Fill Numba's on-disk cache (discarded cases), and learn lubdem's dt.
     warm = spawn_lubdem(BASELINE_N, 1, "kelvin_voigt", args, work, steps=2 * args.blocks)
     if not args.no_lubrication:
-        spawn_lubdem(BASELINE_N, 1, "lubrication_rough", args, work, steps=2 * args.blocks)
+        for model in LUBRICATED:
+            spawn_lubdem(BASELINE_N, 1, model, args, work, steps=2 * args.blocks)
     dt = warm["dt"]
     say(f"# dt = {dt:.6g} s (lubdem's automatic step, used by both)")
 
@@ -740,8 +747,8 @@ def compare(args) -> None:
             machines[lay] = spawn_self(["--machine-test"], work, layer=lay)
             kv2[lay] = spawn_lubdem(n, 2, "kelvin_voigt", args, work, layer=lay)
             machine_runs.append((n, lay, machines[lay]))
-        lub = (None if args.no_lubrication else
-               spawn_lubdem(n, 1, "lubrication_rough", args, work))
+        lub = ({} if args.no_lubrication else
+               {model: spawn_lubdem(n, 1, model, args, work) for model in LUBRICATED})
         _, lo, hi, _ = bench.lattice(n, LATTICE, RADIUS, MASS, K_N)
 
         def bpp(r, b):
@@ -779,11 +786,11 @@ def compare(args) -> None:
                                     if machines[lay]["arithmetic_speedup"] > 1.05 else None),
             "spread": r["spread"],
             "bytes_per_particle": bpp(r, base["lubdem"])} for lay, r in kv2.items()}
-        if lub is not None:
-            extra["lubrication_particle_steps_per_s"] = lub["particle_steps_per_s"]
-            extra["lubrication_over_kv"] = (lub["particle_steps_per_s"]
-                                            / kv1["particle_steps_per_s"])
-            extra["lubrication_spread"] = lub["spread"]
+        for model, r in lub.items():
+            key = LUBRICATED[model]
+            extra[f"{key}_particle_steps_per_s"] = r["particle_steps_per_s"]
+            extra[f"{key}_over_kv"] = r["particle_steps_per_s"] / kv1["particle_steps_per_s"]
+            extra[f"{key}_spread"] = r["spread"]
         rows.append(row)
         extras.append(extra)
         if args.json:
@@ -844,14 +851,15 @@ def compare(args) -> None:
               "arithmetic test's speed-up; ratio: lubdem's speed-up / the machine's; of "
               "machine: (lubdem speed-up - 1) / (machine speed-up - 1)")
         if not args.no_lubrication:
-            print(f"\n{'n':>8} {'Kelvin-Voigt':>12} {'lubrication':>12} {'spread':>6} "
-                  f"{'lub/KV':>6}")
+            print(f"\n{'n':>8} {'Kelvin-Voigt':>12} {'film only':>12} {'spread':>6} "
+                  f"{'lub/KV':>6} {'in water':>12} {'spread':>6} {'lub/KV':>6}")
             for e, r in zip(extras, rows):
-                print(f"{e['n']:>8} {r['lubdem_particle_steps_per_s']:>12.3e} "
-                      f"{e['lubrication_particle_steps_per_s']:>12.3e} "
-                      f"{100 * e['lubrication_spread']:>5.0f}% {e['lubrication_over_kv']:>6.2f}")
-            print("# lubdem one thread: lubrication_rough (in water, 0.1 mm shells) against "
-                  "Kelvin-Voigt")
+                print(f"{e['n']:>8} {r['lubdem_particle_steps_per_s']:>12.3e}" + "".join(
+                    f" {e[f'{k}_particle_steps_per_s']:>12.3e} {100 * e[f'{k}_spread']:>5.0f}%"
+                    f" {e[f'{k}_over_kv']:>6.2f}" for k in LUBRICATED.values()))
+            print("# lubdem one thread: lubrication_rough (0.1 mm shells, mu = 1e-3 Pa s) "
+                  "against Kelvin-Voigt; film only: the contact model alone changed; in water: "
+                  "also the water's drag and buoyancy on every grain (a Re**0.687 per grain)")
         print(f"# p-steps/s: particle-steps per second, median of {args.blocks} timed blocks; "
               f"spread: (max - min) / median of the blocks; B/part: (peak RSS at N - at N = "
               f"{BASELINE_N}) / (N - {BASELINE_N}), peak RSS (VmHWM) read when the timed "
