@@ -121,3 +121,38 @@ def test_pair_and_wall_agree_in_reduced_quantities():
             break
     e_pair = (p.v[1, 0] - p.v[0, 0]) / v0
     assert e_pair == pytest.approx(e_wall, rel=2e-3)
+
+
+def pair_force(gap, ptype, v0=0.5, dt=1e-4):
+    """Force on the first of two spheres a gap [m] apart, approaching at v0 [m/s], from one
+    call of the contact kernel; ptype: the two particles' material rows (two identical
+    materials, so the types change the loop's path, not the physics). A second pair, of
+    material 0 and far apart, shares the block: with ptype [0, 1] the block then holds two
+    pair types and takes the full-law path."""
+    from lubdem.forces import BLOCK, NDIAG, contact_forces
+    from lubdem.materials import Material, build_tables
+
+    mats = [Material("a", RHO, 0.5 * H0), Material("b", RHO, 0.5 * H0)]
+    tables = build_tables(mats, spec("lubrication_rough"), fluid=Fluid(1e-3, 1000.0))
+    x = np.array([[0.0, 0.0, 0.0], [2 * R + gap, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 2.0, 0.0]])
+    v = np.array([[0.5 * v0, 0.0, 0.0], [-0.5 * v0, 0.0, 0.0], [0.0, 0, 0], [0.0, 0, 0]])
+    pairs = np.array([[0, 1], [2, 3]], np.int32)
+    no_walls = np.zeros((0, 3))
+    fbuf, tbuf = np.zeros((1, 4, 3)), np.zeros((1, 4, 3))
+    assert BLOCK > 1  # both pairs in one block
+    contact_forces(x, v, np.zeros((4, 3)), np.full(4, R), np.full(4, MASS),
+                   np.array(ptype + [0, 0], np.int32), pairs, np.array([0, 2]),
+                   np.zeros((0, 2), np.int32), np.array([0, 0]), no_walls, no_walls, no_walls,
+                   np.zeros(0, np.int32), tables.model, tables.flat_params, tables.gap_range,
+                   np.zeros(3), dt, np.zeros((2, 5)), np.zeros((0, 5)), fbuf, tbuf,
+                   np.zeros((1, NDIAG)))
+    return fbuf[0, 0, 0]
+
+
+def test_no_film_force_beyond_the_reach_on_either_path_of_the_loop():
+    """A listed pair just beyond its shells (h > h_0) feels nothing, although half a step of
+    its approach (v0 dt / 2 = 25 um) would enter them: the same for a block of one pair type
+    (the loop's vectorised common path) and of two (its full-law path)."""
+    for ptype in ([0, 0], [0, 1]):
+        assert pair_force(1.0001 * H0, ptype) == 0.0
+        assert pair_force(0.9999 * H0, ptype) < 0.0  # inside: the film pushes i back

@@ -143,8 +143,10 @@ def block_common_laws(S, model, p, dt, diag):
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
 def block_full_law(S, b, model, dt, p, s):
-    """``block_common_laws``' outputs for one in-reach pair from the full law ``pair_law``:
-    (fx, fy, fz, cx, cy, cz, s_new, j_film, e_el, l_d, l_l, l_f)."""
+    """``block_common_laws``' outputs for one pair from the full law ``pair_law``, or none
+    beyond the pair's reach: (fx, fy, fz, cx, cy, cz, s_new, j_film, e_el, l_d, l_l, l_f)."""
+    if block_d2(S, b) >= S[_REACH2 * BLOCK + b]:
+        return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0), 0.0, 0.0, 0.0, 0.0, 0.0)
     h, nx, ny, nz, vn, vtx, vty, vtz, li, lj, r_eff, m_eff = block_kinematics(S, b)
     fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_new, j_film = pair_law(
         model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
