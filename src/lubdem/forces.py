@@ -57,6 +57,10 @@ BLOCK = 64
  _MI, _MJ, _H0, _H1, _H2, _H3,
  _FX, _FY, _FZ, _CX, _CY, _CZ, _LI, _LJ, _S0, _S1, _S2, _S3, _JF, _OK,
  _EEL, _ELD, _ELL, _ELF, NSCRATCH) = range(40)
+# A block of wall candidates gathers its kinematics directly (no square root to take) into
+# the first rows: gap, normal, approach speed, tangential velocity, lever arm, radius, mass,
+# the law's range; history and outputs as for pairs.
+(_WH, _WNX, _WNY, _WNZ, _WVN, _WVTX, _WVTY, _WVTZ, _WL, _WR, _WM, _WGAP) = range(12)
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
@@ -104,41 +108,77 @@ def block_history(S, b):
     return (S[_H0 * BLOCK + b], S[_H1 * BLOCK + b], S[_H2 * BLOCK + b], S[_H3 * BLOCK + b])
 
 
+@njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
+def force_and_lever_cross(fn, ftx, fty, ftz, nx, ny, nz):
+    """(fx, fy, fz, cx, cy, cz): the force on i, -f_n n + f_t, and n x f_t, whose product
+    with a lever arm is that body's torque."""
+    return (-fn * nx + ftx, -fn * ny + fty, -fn * nz + ftz, ny * ftz - nz * fty,
+            nz * ftx - nx * ftz, nx * fty - ny * ftx)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
+def store_common_law(S, b, model, p, dt, diag, in_reach, h, nx, ny, nz, vn, vtx, vty, vtz,
+                     r_eff, m_eff):
+    """The law's common path (``pair_law_common``) for scratch column b, its results into the
+    output rows of S: none beyond the reach (and a cleared history). Energies only with
+    diag."""
+    fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s, j_film, ok = pair_law_common(
+        model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, block_history(S, b))
+    if not in_reach:
+        fn = ftx = fty = ftz = e_el = l_d = l_l = l_f = j_film = 0.0
+        s = (0.0, 0.0, 0.0, 0.0)
+        ok = True
+    fx, fy, fz, cx, cy, cz = force_and_lever_cross(fn, ftx, fty, ftz, nx, ny, nz)
+    S[_FX * BLOCK + b] = fx
+    S[_FY * BLOCK + b] = fy
+    S[_FZ * BLOCK + b] = fz
+    S[_CX * BLOCK + b] = cx
+    S[_CY * BLOCK + b] = cy
+    S[_CZ * BLOCK + b] = cz
+    S[_S0 * BLOCK + b] = s[0]
+    S[_S1 * BLOCK + b] = s[1]
+    S[_S2 * BLOCK + b] = s[2]
+    S[_S3 * BLOCK + b] = s[3]
+    S[_JF * BLOCK + b] = j_film
+    S[_OK * BLOCK + b] = 1.0 if ok else 0.0
+    if diag is not None:
+        S[_EEL * BLOCK + b] = e_el
+        S[_ELD * BLOCK + b] = l_d
+        S[_ELL * BLOCK + b] = l_l
+        S[_ELF * BLOCK + b] = l_f
+
+
 @njit(cache=True, error_model="numpy", fastmath=FMA)
 def block_common_laws(S, model, p, dt, diag):
     """Every pair of a block, all of one pair type (model id and parameter tuple p), on its
-    law's common path (``pair_law_common``), as one loop without branches that the compiler
-    vectorises (per-pair parameter rows would need gathers, which defeat it); the results go
-    to the output rows of S. Pairs beyond their reach get no force and a cleared history.
-    Energies only with diag."""
+    law's common path (``store_common_law``), as one loop without branches that the compiler
+    vectorises (per-pair parameter rows would need gathers, which defeat it)."""
     for b in range(BLOCK):
         h, nx, ny, nz, vn, vtx, vty, vtz, li, lj, r_eff, m_eff = block_kinematics(S, b)
-        fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s, j_film, ok = pair_law_common(
-            model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p,
-            block_history(S, b))
-        if block_d2(S, b) >= S[_REACH2 * BLOCK + b]:
-            fn = ftx = fty = ftz = e_el = l_d = l_l = l_f = j_film = 0.0
-            s = (0.0, 0.0, 0.0, 0.0)
-            ok = True
-        S[_FX * BLOCK + b] = -fn * nx + ftx
-        S[_FY * BLOCK + b] = -fn * ny + fty
-        S[_FZ * BLOCK + b] = -fn * nz + ftz
-        S[_CX * BLOCK + b] = ny * ftz - nz * fty
-        S[_CY * BLOCK + b] = nz * ftx - nx * ftz
-        S[_CZ * BLOCK + b] = nx * fty - ny * ftx
         S[_LI * BLOCK + b] = li
         S[_LJ * BLOCK + b] = lj
-        S[_S0 * BLOCK + b] = s[0]
-        S[_S1 * BLOCK + b] = s[1]
-        S[_S2 * BLOCK + b] = s[2]
-        S[_S3 * BLOCK + b] = s[3]
-        S[_JF * BLOCK + b] = j_film
-        S[_OK * BLOCK + b] = 1.0 if ok else 0.0
-        if diag is not None:
-            S[_EEL * BLOCK + b] = e_el
-            S[_ELD * BLOCK + b] = l_d
-            S[_ELL * BLOCK + b] = l_l
-            S[_ELF * BLOCK + b] = l_f
+        store_common_law(S, b, model, p, dt, diag,
+                         block_d2(S, b) < S[_REACH2 * BLOCK + b],
+                         h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
+def block_wall_kinematics(S, b):
+    """(h, nx, ny, nz, vn, vtx, vty, vtz, r, m) of the wall candidate in column b."""
+    return (S[_WH * BLOCK + b], S[_WNX * BLOCK + b], S[_WNY * BLOCK + b],
+            S[_WNZ * BLOCK + b], S[_WVN * BLOCK + b], S[_WVTX * BLOCK + b],
+            S[_WVTY * BLOCK + b], S[_WVTZ * BLOCK + b], S[_WR * BLOCK + b],
+            S[_WM * BLOCK + b])
+
+
+@njit(cache=True, error_model="numpy", fastmath=FMA)
+def block_common_wall_laws(S, model, p, dt, diag):
+    """``block_common_laws`` for a block of particle-wall candidates (a wall is the second
+    body: r_eff and m_eff are the particle's radius and mass)."""
+    for b in range(BLOCK):
+        h, nx, ny, nz, vn, vtx, vty, vtz, r, m = block_wall_kinematics(S, b)
+        store_common_law(S, b, model, p, dt, diag, h < S[_WGAP * BLOCK + b],
+                         h, nx, ny, nz, vn, vtx, vty, vtz, r, m)
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
@@ -150,8 +190,40 @@ def block_full_law(S, b, model, dt, p, s):
     h, nx, ny, nz, vn, vtx, vty, vtz, li, lj, r_eff, m_eff = block_kinematics(S, b)
     fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_new, j_film = pair_law(
         model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
-    return (-fn * nx + ftx, -fn * ny + fty, -fn * nz + ftz, ny * ftz - nz * fty,
-            nz * ftx - nx * ftz, nx * fty - ny * ftx, s_new, j_film, e_el, l_d, l_l, l_f)
+    return force_and_lever_cross(fn, ftx, fty, ftz, nx, ny, nz) + (
+        s_new, j_film, e_el, l_d, l_l, l_f)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
+def block_full_wall_law(S, b, model, dt, p, s):
+    """``block_full_law`` for the wall candidate in column b."""
+    h, nx, ny, nz, vn, vtx, vty, vtz, r, m = block_wall_kinematics(S, b)
+    if h >= S[_WGAP * BLOCK + b]:
+        return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0), 0.0, 0.0, 0.0, 0.0, 0.0)
+    fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_new, j_film = pair_law(
+        model, h, nx, ny, nz, vn, vtx, vty, vtz, r, m, dt, p, s)
+    return force_and_lever_cross(fn, ftx, fty, ftz, nx, ny, nz) + (
+        s_new, j_film, e_el, l_d, l_l, l_f)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
+def stored_result(S, b):
+    """``block_full_law``'s outputs as the common path left them in column b (the energies
+    are meaningful only with the bookkeeping on)."""
+    return (S[_FX * BLOCK + b], S[_FY * BLOCK + b], S[_FZ * BLOCK + b], S[_CX * BLOCK + b],
+            S[_CY * BLOCK + b], S[_CZ * BLOCK + b],
+            (S[_S0 * BLOCK + b], S[_S1 * BLOCK + b], S[_S2 * BLOCK + b], S[_S3 * BLOCK + b]),
+            S[_JF * BLOCK + b], S[_EEL * BLOCK + b], S[_ELD * BLOCK + b], S[_ELL * BLOCK + b],
+            S[_ELF * BLOCK + b])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def write_history(hist, k, s, j_film):
+    hist[k, 0] = s[0]
+    hist[k, 1] = s[1]
+    hist[k, 2] = s[2]
+    hist[k, 3] = s[3]
+    hist[k, FILM_SLOT] = j_film
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=FMA)
@@ -171,6 +243,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     (``block_common_laws``); then, in list order, evaluate the full law for the pairs off that
     path and scatter forces, torques and history. The common path computes the same
     expressions as the full law, so the results do not depend on which path a pair took.
+    Wall candidates go the same way after the chunk's pairs.
 
     x, v (n, dim); omega (n, 3); radius, mass (n,); ptype (n,); pairs (cap, 2) with
     chunk_start (nchunks + 1,) the pair ranges of each chunk; wall_pairs (capw, 2) the
@@ -255,34 +328,17 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 i = np.uintp(pairs[k, 0])
                 j = np.uintp(pairs[k, 1])
                 if S[_OK * BLOCK + b] != 0.0:
-                    fx = S[_FX * BLOCK + b]
-                    fy = S[_FY * BLOCK + b]
-                    fz = S[_FZ * BLOCK + b]
-                    cx = S[_CX * BLOCK + b]
-                    cy = S[_CY * BLOCK + b]
-                    cz = S[_CZ * BLOCK + b]
-                    s = (S[_S0 * BLOCK + b], S[_S1 * BLOCK + b], S[_S2 * BLOCK + b],
-                         S[_S3 * BLOCK + b])
-                    j_film = S[_JF * BLOCK + b]
-                    if diag is not None:
-                        e_elastic += S[_EEL * BLOCK + b]
-                        loss_dash += S[_ELD * BLOCK + b]
-                        loss_lub += S[_ELL * BLOCK + b]
-                        loss_fric += S[_ELF * BLOCK + b]
+                    res = stored_result(S, b)
                 else:
-                    fx, fy, fz, cx, cy, cz, s, j_film, e_el, p_d, p_l, p_f = block_full_law(
-                        S, b, models[b], dt, param_row(params, rows[b]),
-                        block_history(S, b) + (hist[k, FILM_SLOT],))
-                    if diag is not None:
-                        e_elastic += e_el
-                        loss_dash += p_d
-                        loss_lub += p_l
-                        loss_fric += p_f
-                hist[k, 0] = s[0]
-                hist[k, 1] = s[1]
-                hist[k, 2] = s[2]
-                hist[k, 3] = s[3]
-                hist[k, FILM_SLOT] = j_film
+                    res = block_full_law(S, b, models[b], dt, param_row(params, rows[b]),
+                                         block_history(S, b) + (hist[k, FILM_SLOT],))
+                fx, fy, fz, cx, cy, cz, s, j_film, e_el, p_d, p_l, p_f = res
+                if diag is not None:
+                    e_elastic += e_el
+                    loss_dash += p_d
+                    loss_lub += p_l
+                    loss_fric += p_f
+                write_history(hist, k, s, j_film)
                 fb[i, 0] += fx
                 fb[i, 1] += fy
                 fb[i, 2] += fz
@@ -297,54 +353,74 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 tb[j, 0] += lj * cx
                 tb[j, 1] += lj * cy
                 tb[j, 2] += lj * cz
-        # Wall candidates of this chunk's particles.
-        for kw in range(wall_chunk_start[c], wall_chunk_start[c + 1]):
-            i = np.uintp(wall_pairs[kw, 0])
-            w = np.uintp(wall_pairs[kw, 1])
-            ti = ptype[i]
-            tw = wall_type[w]
-            px = x[i, 0] - wall_point[w, 0]
-            py = x[i, 1] - wall_point[w, 1]
-            pz = x[i, zc] * zf - wall_point[w, 2]
-            dist = px * wall_normal[w, 0] + py * wall_normal[w, 1] + pz * wall_normal[w, 2]
-            h = dist - radius[i]
-            if h >= gap_range[ti, tw]:
-                for q in range(wall_hist.shape[1]):
-                    wall_hist[kw, q] = 0.0
-                continue
-            nx = -wall_normal[w, 0]
-            ny = -wall_normal[w, 1]
-            nz = -wall_normal[w, 2]
-            l = dist
-            rvx = v[i, 0] - wall_velocity[w, 0] + l * (omega[i, 1] * nz - omega[i, 2] * ny)
-            rvy = v[i, 1] - wall_velocity[w, 1] + l * (omega[i, 2] * nx - omega[i, 0] * nz)
-            rvz = (v[i, zc] * zf - wall_velocity[w, 2]
-                   + l * (omega[i, 0] * ny - omega[i, 1] * nx))
-            vn = rvx * nx + rvy * ny + rvz * nz
-            vtx = rvx - vn * nx
-            vty = rvy - vn * ny
-            vtz = rvz - vn * nz
-            fn, ftx, fty, ftz, e_el, p_d, p_l, p_f, s, j_film = pair_law(
-                model[ti, tw], h, nx, ny, nz, vn, vtx, vty, vtz, radius[i], mass[i], dt,
-                param_row(params, ti * ntypes + tw),
-                (wall_hist[kw, 0], wall_hist[kw, 1], wall_hist[kw, 2], wall_hist[kw, 3],
-                 wall_hist[kw, FILM_SLOT]))
-            wall_hist[kw, 0] = s[0]
-            wall_hist[kw, 1] = s[1]
-            wall_hist[kw, 2] = s[2]
-            wall_hist[kw, 3] = s[3]
-            wall_hist[kw, FILM_SLOT] = j_film
-            fb[i, 0] += -fn * nx + ftx
-            fb[i, 1] += -fn * ny + fty
-            fb[i, 2] += -fn * nz + ftz
-            tb[i, 0] += l * (ny * ftz - nz * fty)
-            tb[i, 1] += l * (nz * ftx - nx * ftz)
-            tb[i, 2] += l * (nx * fty - ny * ftx)
-            if diag is not None:
-                e_elastic += e_el
-                loss_dash += p_d
-                loss_lub += p_l
-                loss_fric += p_f
+        # Wall candidates of this chunk's particles, in blocks likewise.
+        for k0 in range(wall_chunk_start[c], wall_chunk_start[c + 1], BLOCK):
+            m = min(BLOCK, wall_chunk_start[c + 1] - k0)
+            uniform = True
+            for b in range(m):
+                kw = k0 + b
+                i = np.uintp(wall_pairs[kw, 0])
+                w = np.uintp(wall_pairs[kw, 1])
+                ti = ptype[i]
+                tw = wall_type[w]
+                px = x[i, 0] - wall_point[w, 0]
+                py = x[i, 1] - wall_point[w, 1]
+                pz = x[i, zc] * zf - wall_point[w, 2]
+                dist = px * wall_normal[w, 0] + py * wall_normal[w, 1] + pz * wall_normal[w, 2]
+                nx = -wall_normal[w, 0]
+                ny = -wall_normal[w, 1]
+                nz = -wall_normal[w, 2]
+                l = dist
+                rvx = v[i, 0] - wall_velocity[w, 0] + l * (omega[i, 1] * nz - omega[i, 2] * ny)
+                rvy = v[i, 1] - wall_velocity[w, 1] + l * (omega[i, 2] * nx - omega[i, 0] * nz)
+                rvz = (v[i, zc] * zf - wall_velocity[w, 2]
+                       + l * (omega[i, 0] * ny - omega[i, 1] * nx))
+                vn = rvx * nx + rvy * ny + rvz * nz
+                S[_WH * BLOCK + b] = dist - radius[i]
+                S[_WNX * BLOCK + b] = nx
+                S[_WNY * BLOCK + b] = ny
+                S[_WNZ * BLOCK + b] = nz
+                S[_WVN * BLOCK + b] = vn
+                S[_WVTX * BLOCK + b] = rvx - vn * nx
+                S[_WVTY * BLOCK + b] = rvy - vn * ny
+                S[_WVTZ * BLOCK + b] = rvz - vn * nz
+                S[_WL * BLOCK + b] = l
+                S[_WR * BLOCK + b] = radius[i]
+                S[_WM * BLOCK + b] = mass[i]
+                S[_WGAP * BLOCK + b] = gap_range[ti, tw]
+                models[b] = model[ti, tw]
+                rows[b] = ti * ntypes + tw
+                uniform = uniform and rows[b] == rows[0]
+                S[_H0 * BLOCK + b] = wall_hist[kw, 0]
+                S[_H1 * BLOCK + b] = wall_hist[kw, 1]
+                S[_H2 * BLOCK + b] = wall_hist[kw, 2]
+                S[_H3 * BLOCK + b] = wall_hist[kw, 3]
+            if uniform:
+                block_common_wall_laws(S, models[0], param_row(params, rows[0]), dt, diag)
+            else:
+                S[_OK * BLOCK:(_OK + 1) * BLOCK] = 0.0
+            for b in range(m):
+                kw = k0 + b
+                i = np.uintp(wall_pairs[kw, 0])
+                if S[_OK * BLOCK + b] != 0.0:
+                    res = stored_result(S, b)
+                else:
+                    res = block_full_wall_law(S, b, models[b], dt, param_row(params, rows[b]),
+                                              block_history(S, b) + (wall_hist[kw, FILM_SLOT],))
+                fx, fy, fz, cx, cy, cz, s, j_film, e_el, p_d, p_l, p_f = res
+                if diag is not None:
+                    e_elastic += e_el
+                    loss_dash += p_d
+                    loss_lub += p_l
+                    loss_fric += p_f
+                write_history(wall_hist, kw, s, j_film)
+                fb[i, 0] += fx
+                fb[i, 1] += fy
+                fb[i, 2] += fz
+                l = S[_WL * BLOCK + b]
+                tb[i, 0] += l * cx
+                tb[i, 1] += l * cy
+                tb[i, 2] += l * cz
         if diag is not None:
             diag[c, 0] = e_elastic
             diag[c, 1] = loss_dash

@@ -241,6 +241,19 @@ def _active(keys_fn, rows, hist):
     return keys_fn(rows[live]), live
 
 
+@njit(cache=True)
+def max_wall_shift(wall_point, wall_ref, wall_normal):
+    """Largest distance [m] any wall (w, 3) has moved along its normal since ``wall_ref``: a
+    kernel, as the NumPy expression cost several microseconds per step for a few walls."""
+    best = 0.0
+    for w in range(wall_point.shape[0]):
+        d = 0.0
+        for a in range(3):
+            d += (wall_point[w, a] - wall_ref[w, a]) * wall_normal[w, a]
+        best = max(best, abs(d))
+    return best
+
+
 @dataclass
 class PairList:
     """The Verlet lists (particle pairs and particle-wall candidates), their rebuild reference
@@ -272,8 +285,7 @@ class PairList:
         if self.wall_ref.shape != wall_point.shape:
             return True
         dp = math.sqrt(max_disp_sq)
-        dw = float(np.abs(np.sum((wall_point - self.wall_ref) * wall_normal, axis=1)).max(
-            initial=0.0))
+        dw = max_wall_shift(wall_point, self.wall_ref, wall_normal)
         return 2.0 * dp > margin * self.skin or dp + dw > margin * self.skin
 
     def build(self, x, radius, ptype, ids, gap_range, lo_domain, box_len, wall_point,

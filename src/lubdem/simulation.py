@@ -204,6 +204,8 @@ class Simulation:
         self._fbuf = np.zeros((nchunks, p.n, 3))
         self._tbuf = np.zeros((nchunks, p.n, 3))
         self._diag = np.zeros((nchunks, NDIAG)) if self.system.track_energy else None
+        if self._diag is None:  # the diagnostics read NaN, as the energy terms then do
+            self.diagnostics = dict.fromkeys(DIAG_NAMES, math.nan)
         self._film_booking = self.system.track_energy and self.system.has_film
         self._v_pred = np.empty_like(p.v)
         self._w_pred = np.empty_like(p.omega)
@@ -278,9 +280,10 @@ class Simulation:
         summing = add_chunks_and_kick_parallel if st.threads > 1 else add_chunks_and_kick
         summing(self._fbuf, self._tbuf, p.force, p.torque, p.v, p.omega, p.mass, p.inertia, kick,
                 g)
-        d = self._diag.sum(axis=0) if self._diag is not None else np.full(NDIAG, np.nan)
-        for k, name in enumerate(DIAG_NAMES):
-            self.diagnostics[name] = float(d[k])
+        if self._diag is not None:  # (without, they stay NaN: _alloc)
+            d = self._diag.sum(axis=0)
+            for k, name in enumerate(DIAG_NAMES):
+                self.diagnostics[name] = float(d[k])
 
     def step_size(self) -> float:
         """The next step's dt [s]: ``system.dt``, or a longer free-flight step while nothing

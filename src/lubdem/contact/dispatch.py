@@ -20,6 +20,10 @@ Tuples rather than array views keep the inlined law free of reference counting i
 Outputs: fn [N] normal force (> 0 repulsive), f_t [N] tangential force on i, elastic energy
 stored in the contact [J] and the energy dissipated over this step [J] by mechanism (for
 energy budgets; energies rather than rates so no law divides by dt).
+
+``pair_law_common`` is the same on each model's common path, in straight-line code the
+contact loop vectorises over a block of pairs, with a flag where it does not hold (the loop
+then calls ``pair_law``; docs/adding-a-contact-model.md).
 """
 
 from __future__ import annotations
@@ -66,12 +70,14 @@ def pair_law_common(model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p
     """``pair_law`` on its common path, in straight-line code that the contact loop
     vectorises: no film force over the step and the solid law on its common path
     (``kelvin_voigt_common``). Returns ``pair_law``'s outputs and ok: equal to ``pair_law``'s
-    where ok is True, meaningless elsewhere (the loop then calls ``pair_law``). A model whose
-    law has no such path returns ok = False."""
+    where ok is True, meaningless elsewhere (the loop then calls ``pair_law``). A model not
+    named here gets ok = False: it is correct without a common path, only not vectorised."""
     fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_kv, ok = kelvin_voigt_common(
         h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
-    if model != KELVIN_VOIGT:
+    if model == LUBRICATION_PAPER or model == LUBRICATION_ROUGH:
         ok = ok and film_is_idle(h, vn, dt, p)
+    elif model != KELVIN_VOIGT:
+        ok = False  # a model without a common path here: the loop calls pair_law for it
     # + 0.0: pair_law adds its (here zero) film force the same way.
     return fn + 0.0, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_kv, 0.0, ok
 
