@@ -29,7 +29,8 @@ How the bed is made "settled"
       weights; a confining pre-stress held by the side walls, which sit at the same overlap).
       Vertically each layer is lowered by the overlap its contact below needs to carry the
       weight of its own column above it (l m g / k_n for l grains resting on it), and the
-      floor is placed likewise, so gravity, contacts and walls balance exactly. Interior
+      floor is placed likewise, so gravity, contacts and walls balance exactly (in water,
+      the buoyant weight). Interior
       grains touch 6 neighbours (the pair list, cut-off 2r + skin = 2.3 mm, holds exactly
       these 6: next neighbours are at 2.83 mm), about what a settled random bed has.
     * ``--lattice fcc``: face-centred cubic with (100) faces on the walls, 12 contacts per
@@ -226,7 +227,10 @@ def make_simulation(n: int, threads: int, model: str, kind: str, energy_budget: 
     k_n = contact.get("stiffness")
     if k_n is None:
         raise ValueError("the lattice set-up needs the contact's 'stiffness' [N/m]")
-    x, lo, hi, shape = lattice(n, kind, radius, mass, k_n)
+    # The lattice balances the grains' weight: in water, their buoyant weight.
+    buoyant = lubricated and FLUID_BY_MODEL[model].get("buoyancy", True)
+    weighed = mass * (1.0 - FLUID["density"] / DENSITY) if buoyant else mass
+    x, lo, hi, shape = lattice(n, kind, radius, weighed, k_n)
     centre = (0.5 * (lo + hi)).tolist()
     cfg = parse_config({
         "run": {"dim": 3, "duration": 1.0, "threads": threads, "gravity": [0.0, 0.0, -GRAVITY],

@@ -40,13 +40,18 @@ def test_terminal_settling_velocity_without_a_grid(mu, expect):
 
 
 def test_single_particle_drag_equals_cd_area_dynamic_pressure():
-    v = np.array([[0.03, -0.04, 0.12]])
+    for v in (np.array([[0.03, -0.04, 0.12]]), np.array([[3.0, -4.0, 12.0]])):
+        force = np.zeros((1, 3))
+        add_still_fluid_forces(force, v, np.array([D / 2]), G, RHO_F, 1e-3, False, True, 0.0)
+        speed = np.linalg.norm(v)
+        cd = schiller_naumann_cd(RHO_F * speed * D / 1e-3)
+        expect = -cd * (math.pi * D**2 / 4) * 0.5 * RHO_F * speed * v[0]
+        np.testing.assert_allclose(force[0], expect, rtol=1e-14)
+    assert RHO_F * speed * D / 1e-3 > 1000  # the second speed is in the Newton regime
     force = np.zeros((1, 3))
-    add_still_fluid_forces(force, v, np.array([D / 2]), G, RHO_F, 1e-3, False, True, 0.0)
-    speed = np.linalg.norm(v)
-    cd = schiller_naumann_cd(RHO_F * speed * D / 1e-3)
-    expect = -cd * (math.pi * D**2 / 4) * 0.5 * RHO_F * speed * v[0]
-    np.testing.assert_allclose(force[0], expect, rtol=1e-14)
+    add_still_fluid_forces(force, np.zeros((1, 3)), np.array([D / 2]), G, RHO_F, 1e-3, False,
+                           True, 0.0)
+    assert np.array_equal(force, np.zeros((1, 3)))  # at rest: no drag (and no 0/0)
     assert schiller_naumann_cd(2000.0) == 0.44
     assert schiller_naumann_cd(1.0) == pytest.approx(24 * 1.15)
 

@@ -2,7 +2,8 @@
 
 Buoyancy  F_b = -rho_f V g                                     (V = 4/3 pi r^3)
 Drag      F_d = -(1/2) rho_f C_d (pi d^2 / 4) |v| v,  Re = rho_f |v| d / mu,
-          C_d = 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above (Schiller & Naumann 1933)
+          C_d = 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above (Schiller & Naumann 1933);
+          equally F_d = -3 pi mu d (C_d Re / 24) v, the form computed (finite at rest)
 with rho_f [kg/m^3] and mu [Pa s] from the run's fluid section and v the particle velocity at
 which the step evaluates its forces. Rotation feels no fluid torque here.
 
@@ -39,26 +40,30 @@ def schiller_naumann_cd(re):
 @njit(cache=True, error_model="numpy")
 def add_still_fluid_forces(force, v, radius, g, rho_f, mu, buoyancy, drag, added_mass):
     """force (n, dim) += buoyancy and/or Schiller-Naumann drag for velocities v (n, dim), and
-    minus the weight of the added mass C_a rho_f V (``added_mass`` = C_a)."""
+    minus the weight of the added mass C_a rho_f V (``added_mass`` = C_a).
+
+    The drag is written F_d = -3 pi mu d f v with f = C_d Re / 24 (1 + 0.15 Re^0.687, or
+    0.44 Re / 24 in the Newton regime), which is finite at rest. It takes three passes
+    (Re, f, forces) so that the power runs back to back in the middle one: 40 % off the
+    pass against one loop doing all (docs/performance.md)."""
     n, dim = v.shape
-    for i in range(n):
-        r = radius[i]
-        vol = 4.0 / 3.0 * math.pi * r**3
-        lift = (1.0 if buoyancy else 0.0) + added_mass
-        if lift != 0.0:
-            for a in range(dim):
-                force[i, a] -= lift * rho_f * vol * g[a]
-        if drag:
+    lift = (1.0 if buoyancy else 0.0) + added_mass
+    f = np.zeros(n)  # drag factor C_d Re / 24; none without drag
+    if drag:
+        for i in range(n):
             speed2 = 0.0
             for a in range(dim):
                 speed2 += v[i, a] * v[i, a]
-            if speed2 > 0.0:
-                speed = math.sqrt(speed2)
-                d = 2.0 * r
-                re = rho_f * speed * d / mu
-                coef = 0.5 * rho_f * schiller_naumann_cd(re) * math.pi * d * d / 4.0 * speed
-                for a in range(dim):
-                    force[i, a] -= coef * v[i, a]
+            f[i] = rho_f * math.sqrt(speed2) * 2.0 * radius[i] / mu
+        for i in range(n):
+            re = f[i]
+            f[i] = 1.0 + 0.15 * re**0.687 if re < RE_NEWTON else CD_NEWTON * re / 24.0
+    for i in range(n):
+        r = radius[i]
+        weight_off = lift * rho_f * 4.0 / 3.0 * math.pi * r**3
+        coef = 6.0 * math.pi * mu * r * f[i]
+        for a in range(dim):
+            force[i, a] -= weight_off * g[a] + coef * v[i, a]
 
 
 @dataclass(frozen=True)
