@@ -682,7 +682,9 @@ def profile_case(n: int, steps: int, relax: int, threads: int = 1) -> dict:
     names = {"contact_forces": "contact loop (pairs + walls)",
              "add_chunks_and_kick": "sum force buffers + closing half kick (+ next m g)",
              "advance": "half kick, drift, predictor, displacement",
-             "add_acceleration": "gravity (first step only: then left by the sum)"}
+             "add_acceleration": "gravity (first step only: then left by the sum)",
+             "add_chunks_and_kick_parallel": "sum force buffers + closing half kick, threads",
+             "advance_parallel": "half kick, drift, predictor, displacement, threads"}
     for k in names:
         setattr(simmod, k, timed(k, getattr(simmod, k)))
     pl_cls = type(sim.state.pairs)
