@@ -254,7 +254,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     """
     n, dim = x.shape
     nchunks = fbuf.shape[0]
-    ntypes = model.shape[0]
+    ntypes = np.uintp(model.shape[0])
     # Branch-free 2D/3D and periodicity inside the loops: in 2D the z terms read column 1 and
     # are weighted by zf = 0; a non-periodic axis has inv_len = 0, which makes its minimum-image
     # shift exactly zero.
@@ -273,14 +273,14 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
         # stay finite (the Python reference, NUMBA_DISABLE_JIT, raises on 1 / 0).
         S = np.ones(NSCRATCH * BLOCK)
         models = np.zeros(BLOCK, dtype=model.dtype)
-        rows = np.zeros(BLOCK, dtype=np.intp)
+        rows = np.zeros(BLOCK, dtype=np.uintp)
         for k0 in range(chunk_start[c], chunk_start[c + 1], BLOCK):
             m = min(BLOCK, chunk_start[c + 1] - k0)
             uniform = True
             for b in range(m):
                 # Unsigned rows: a signed index costs a negative-index wrap (shift, mask, add)
                 # on every array access.
-                k = k0 + b
+                k = np.uintp(k0 + b)
                 i = np.uintp(pairs[k, 0])
                 j = np.uintp(pairs[k, 1])
                 dx = x[j, 0] - x[i, 0]
@@ -295,8 +295,8 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 S[_DZ * BLOCK + b] = dz
                 ri = radius[i]
                 rj = radius[j]
-                ti = ptype[i]
-                tj = ptype[j]
+                ti = np.uintp(ptype[i])
+                tj = np.uintp(ptype[j])
                 reach = ri + rj + gap_range[ti, tj]
                 S[_RI * BLOCK + b] = ri
                 S[_RJ * BLOCK + b] = rj
@@ -324,7 +324,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
             else:  # pairs of several types: the full law for each
                 S[_OK * BLOCK:(_OK + 1) * BLOCK] = 0.0
             for b in range(m):
-                k = k0 + b
+                k = np.uintp(k0 + b)
                 i = np.uintp(pairs[k, 0])
                 j = np.uintp(pairs[k, 1])
                 if S[_OK * BLOCK + b] != 0.0:
@@ -358,11 +358,11 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
             m = min(BLOCK, wall_chunk_start[c + 1] - k0)
             uniform = True
             for b in range(m):
-                kw = k0 + b
+                kw = np.uintp(k0 + b)
                 i = np.uintp(wall_pairs[kw, 0])
                 w = np.uintp(wall_pairs[kw, 1])
-                ti = ptype[i]
-                tw = wall_type[w]
+                ti = np.uintp(ptype[i])
+                tw = np.uintp(wall_type[w])
                 px = x[i, 0] - wall_point[w, 0]
                 py = x[i, 1] - wall_point[w, 1]
                 pz = x[i, zc] * zf - wall_point[w, 2]
@@ -400,7 +400,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
             else:
                 S[_OK * BLOCK:(_OK + 1) * BLOCK] = 0.0
             for b in range(m):
-                kw = k0 + b
+                kw = np.uintp(k0 + b)
                 i = np.uintp(wall_pairs[kw, 0])
                 if S[_OK * BLOCK + b] != 0.0:
                     res = stored_result(S, b)
