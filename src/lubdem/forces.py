@@ -492,7 +492,7 @@ def sum_and_kick_range(start, stop, fbuf, tbuf, force, torque, v, omega, mass, i
     # The axes written out, as in integrate.advance_range: in 2D the third reads column 1
     # (the buffers' column 2 holds zeros there) and is written first, then overwritten.
     zc = min(2, force.shape[1] - 1)
-    for i in range(start, stop):
+    for i in range(np.uintp(start), np.uintp(stop)):  # unsigned: no negative-index wrap
         m = mass[i]
         fx = take_chunk_sum(fbuf, i, 0, m * g[0])
         fy = take_chunk_sum(fbuf, i, 1, m * g[1])

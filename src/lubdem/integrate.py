@@ -53,7 +53,7 @@ def advance_range(start, stop, x, v, omega, force, torque, mass, inertia, dt, lo
     len_z = box_len[2] * zf
     half = 0.5 * dt
     best = 0.0
-    for i in range(start, stop):
+    for i in range(np.uintp(start), np.uintp(stop)):  # unsigned: no negative-index wrap
         im = half / mass[i]
         vx, px, xx, dx = kick_drift(x[i, 0], v[i, 0], force[i, 0], im, dt, lo[0], box_len[0],
                                     x_ref[i, 0])
