@@ -263,10 +263,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     for c in prange(nchunks):
         fb = fbuf[c]
         tb = tbuf[c]
-        e_elastic = 0.0
-        loss_dash = 0.0
-        loss_lub = 0.0
-        loss_fric = 0.0
+        sums = (0.0, 0.0, 0.0, 0.0)  # the DIAG_NAMES terms of this chunk
         # One flat table with rows BLOCK apart: the vectoriser then sees that its rows never
         # overlap, where separate arrays would need run-time alias checks. The law runs over
         # whole blocks; the columns past a short block hold an earlier pair, or ones, so they
@@ -334,10 +331,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                                          block_history(S, b) + (hist[k, FILM_SLOT],))
                 fx, fy, fz, cx, cy, cz, s, j_film, e_el, p_d, p_l, p_f = res
                 if diag is not None:
-                    e_elastic += e_el
-                    loss_dash += p_d
-                    loss_lub += p_l
-                    loss_fric += p_f
+                    sums = (sums[0] + e_el, sums[1] + p_d, sums[2] + p_l, sums[3] + p_f)
                 write_history(hist, k, s, j_film)
                 fb[i, 0] += fx
                 fb[i, 1] += fy
@@ -409,10 +403,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                                               block_history(S, b) + (wall_hist[kw, FILM_SLOT],))
                 fx, fy, fz, cx, cy, cz, s, j_film, e_el, p_d, p_l, p_f = res
                 if diag is not None:
-                    e_elastic += e_el
-                    loss_dash += p_d
-                    loss_lub += p_l
-                    loss_fric += p_f
+                    sums = (sums[0] + e_el, sums[1] + p_d, sums[2] + p_l, sums[3] + p_f)
                 write_history(wall_hist, kw, s, j_film)
                 fb[i, 0] += fx
                 fb[i, 1] += fy
@@ -422,10 +413,8 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 tb[i, 1] += l * cy
                 tb[i, 2] += l * cz
         if diag is not None:
-            diag[c, 0] = e_elastic
-            diag[c, 1] = loss_dash
-            diag[c, 2] = loss_lub
-            diag[c, 3] = loss_fric
+            for q in range(NDIAG):
+                diag[c, q] = sums[q]
 
 
 @njit(cache=True, error_model="numpy")
