@@ -182,12 +182,13 @@ def block_common_wall_laws(S, model, p, dt, diag):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
-def block_full_law(S, b, model, dt, p, s):
-    """``block_common_laws``' outputs for one pair from the full law ``pair_law``, or none
-    beyond the pair's reach: (fx, fy, fz, cx, cy, cz, s_new, j_film, e_el, l_d, l_l, l_f)."""
-    if block_d2(S, b) >= S[_REACH2 * BLOCK + b]:
+def full_law_result(in_reach, model, dt, p, s, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff,
+                    m_eff):
+    """(fx, fy, fz, cx, cy, cz, s_new, j_film, e_el, l_d, l_l, l_f) of one pair or wall
+    candidate from the full law ``pair_law``: ``stored_result``'s layout; none beyond the
+    reach."""
+    if not in_reach:
         return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0), 0.0, 0.0, 0.0, 0.0, 0.0)
-    h, nx, ny, nz, vn, vtx, vty, vtz, li, lj, r_eff, m_eff = block_kinematics(S, b)
     fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_new, j_film = pair_law(
         model, h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s)
     return force_and_lever_cross(fn, ftx, fty, ftz, nx, ny, nz) + (
@@ -195,15 +196,19 @@ def block_full_law(S, b, model, dt, p, s):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
+def block_full_law(S, b, model, dt, p, s):
+    """``full_law_result`` for the pair in scratch column b."""
+    h, nx, ny, nz, vn, vtx, vty, vtz, li, lj, r_eff, m_eff = block_kinematics(S, b)
+    return full_law_result(block_d2(S, b) < S[_REACH2 * BLOCK + b], model, dt, p, s,
+                           h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
 def block_full_wall_law(S, b, model, dt, p, s):
-    """``block_full_law`` for the wall candidate in column b."""
+    """``full_law_result`` for the wall candidate in column b."""
     h, nx, ny, nz, vn, vtx, vty, vtz, r, m = block_wall_kinematics(S, b)
-    if h >= S[_WGAP * BLOCK + b]:
-        return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0), 0.0, 0.0, 0.0, 0.0, 0.0)
-    fn, ftx, fty, ftz, e_el, l_d, l_l, l_f, s_new, j_film = pair_law(
-        model, h, nx, ny, nz, vn, vtx, vty, vtz, r, m, dt, p, s)
-    return force_and_lever_cross(fn, ftx, fty, ftz, nx, ny, nz) + (
-        s_new, j_film, e_el, l_d, l_l, l_f)
+    return full_law_result(h < S[_WGAP * BLOCK + b], model, dt, p, s,
+                           h, nx, ny, nz, vn, vtx, vty, vtz, r, m)
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
@@ -215,6 +220,15 @@ def stored_result(S, b):
             (S[_S0 * BLOCK + b], S[_S1 * BLOCK + b], S[_S2 * BLOCK + b], S[_S3 * BLOCK + b]),
             S[_JF * BLOCK + b], S[_EEL * BLOCK + b], S[_ELD * BLOCK + b], S[_ELL * BLOCK + b],
             S[_ELF * BLOCK + b])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def gather_history(S, b, hist, k):
+    """History slots 0-3 of list entry k into scratch column b."""
+    S[_H0 * BLOCK + b] = hist[k, 0]
+    S[_H1 * BLOCK + b] = hist[k, 1]
+    S[_H2 * BLOCK + b] = hist[k, 2]
+    S[_H3 * BLOCK + b] = hist[k, 3]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -233,7 +247,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     """Accumulate contact forces into fbuf/tbuf (nchunks, n, 3) and diagnostics (nchunks, 4).
 
     The buffers must hold zeros, or forces to add to, on entry: ``add_chunks_and_kick``
-    leaves them zeroed after summing them.
+    leaves them zeroed after summing them (the first one's force holding the next m g).
 
     With ``diag=None`` Numba prunes the energy bookkeeping at compile time, and the laws'
     energy outputs are never computed (about 10 % of a step in a dense bed).
@@ -312,10 +326,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 S[_OJZ * BLOCK + b] = omega[j, 2]
                 S[_MI * BLOCK + b] = mass[i]
                 S[_MJ * BLOCK + b] = mass[j]
-                S[_H0 * BLOCK + b] = hist[k, 0]
-                S[_H1 * BLOCK + b] = hist[k, 1]
-                S[_H2 * BLOCK + b] = hist[k, 2]
-                S[_H3 * BLOCK + b] = hist[k, 3]
+                gather_history(S, b, hist, k)
             if uniform:
                 block_common_laws(S, models[0], param_row(params, rows[0]), dt, diag)
             else:  # pairs of several types: the full law for each
@@ -385,10 +396,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 models[b] = model[ti, tw]
                 rows[b] = ti * ntypes + tw
                 uniform = uniform and rows[b] == rows[0]
-                S[_H0 * BLOCK + b] = wall_hist[kw, 0]
-                S[_H1 * BLOCK + b] = wall_hist[kw, 1]
-                S[_H2 * BLOCK + b] = wall_hist[kw, 2]
-                S[_H3 * BLOCK + b] = wall_hist[kw, 3]
+                gather_history(S, b, wall_hist, kw)
             if uniform:
                 block_common_wall_laws(S, models[0], param_row(params, rows[0]), dt, diag)
             else:

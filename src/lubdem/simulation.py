@@ -258,8 +258,9 @@ class Simulation:
         w = st.walls
         pl = s.pairs
         # Contacts always see system.dt: free-flight steps have no listed pairs.
-        # Body forces go into the first chunk buffer (zero between evaluations), contacts add
-        # to it, and one pass sums the buffers into the state and kicks.
+        # Body forces go into the first chunk buffer (zero between evaluations, or holding the
+        # gravity the last sum left there), contacts add to it, and one pass sums the buffers
+        # into the state and kicks.
         providers = st.providers
         if providers and providers[0] is self._preloaded:
             providers = providers[1:]  # the last sum left this gravity's m g in the buffer

@@ -30,11 +30,19 @@ CD_NEWTON = 0.44
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def schiller_naumann_factor(re):
+    """C_d Re / 24 [-] at particle Reynolds number re >= 0: the drag over Stokes' drag."""
+    if re >= RE_NEWTON:
+        return CD_NEWTON * re / 24.0
+    return 1.0 + 0.15 * re**0.687
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def schiller_naumann_cd(re):
     """Drag coefficient of a sphere [-] at particle Reynolds number re > 0."""
     if re >= RE_NEWTON:
         return CD_NEWTON
-    return 24.0 / re * (1.0 + 0.15 * re**0.687)
+    return 24.0 / re * schiller_naumann_factor(re)
 
 
 @njit(cache=True, error_model="numpy")
@@ -56,8 +64,7 @@ def add_still_fluid_forces(force, v, radius, g, rho_f, mu, buoyancy, drag, added
                 speed2 += v[i, a] * v[i, a]
             f[i] = rho_f * math.sqrt(speed2) * 2.0 * radius[i] / mu
         for i in range(n):
-            re = f[i]
-            f[i] = 1.0 + 0.15 * re**0.687 if re < RE_NEWTON else CD_NEWTON * re / 24.0
+            f[i] = schiller_naumann_factor(f[i])
     for i in range(n):
         r = radius[i]
         weight_off = lift * rho_f * 4.0 / 3.0 * math.pi * r**3
