@@ -1,6 +1,7 @@
 """The run state serialises whole; threads change only the summation order."""
 
 import numpy as np
+import pytest
 
 from lubdem.simulation import RunState, Simulation
 from lubdem.testing import floor, kv_spec, make_sim
@@ -75,6 +76,7 @@ def test_parallel_integration_passes_equal_the_serial_ones_bitwise():
     n = 1001
     args = [rng.random((n, 3)) for _ in range(5)] + [1.0 + rng.random(n), 1.0 + rng.random(n)]
     buffers = rng.random((2, n, 3)), rng.random((2, n, 3))
+    reach = np.array([n, n])  # both buffers hold forces on every row
     box = np.array([0.5, 0.0, 0.0])  # one periodic axis
     runs = []
     for parallel in (False, True):
@@ -84,10 +86,44 @@ def test_parallel_integration_passes_equal_the_serial_ones_bitwise():
         common = (x, v, w, f, t, m, inertia, 1e-3, np.zeros(3), box, args[0], vp, wp)
         d2 = advance_parallel(*common, 2) if parallel else advance(*common)
         kick = add_chunks_and_kick_parallel if parallel else add_chunks_and_kick
-        kick(fbuf, tbuf, f, t, v, w, m, inertia, 5e-4, np.array([0.0, 0.0, -9.81]))
+        kick(fbuf, tbuf, reach, f, t, v, w, m, inertia, 5e-4, np.array([0.0, 0.0, -9.81]))
         runs.append((d2, x, v, w, vp, wp, f, t, fbuf, tbuf))
     for a, b in zip(*runs):
         assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_the_sum_pass_reads_each_buffer_only_where_its_chunk_can_reach(parallel):
+    """Three chunk buffers, each zero from its reach on (and, as contacts leave them, below
+    its own rows): the pass gives the chunk-order sum b0 + b1 + b2 on every row, and leaves
+    m g in each row's owner buffer and zeros elsewhere. The reaches are uneven, one past the
+    next chunk's rows."""
+    from lubdem.forces import add_chunks_and_kick, add_chunks_and_kick_parallel
+
+    rng = np.random.default_rng(7)
+    n = 900
+    reach = np.array([700, 450, n])  # chunk 0 spills past chunk 1's rows, chunk 1 barely
+    fbuf, tbuf = rng.random((3, n, 3)), rng.random((3, n, 3))
+    for c in range(3):
+        for buf in (fbuf, tbuf):
+            buf[c, : c * n // 3] = 0.0
+            buf[c, reach[c]:] = 0.0
+    want_f, want_t = fbuf[0] + fbuf[1] + fbuf[2], tbuf[0] + tbuf[1] + tbuf[2]
+    mass, inertia = 1.0 + rng.random(n), 1.0 + rng.random(n)
+    v, omega = rng.random((n, 3)), rng.random((n, 3))
+    v0, omega0 = v.copy(), omega.copy()
+    force, torque = np.empty((n, 3)), np.empty((n, 3))
+    g, h = np.array([0.0, 0.0, -9.81]), 5e-4
+    kick = add_chunks_and_kick_parallel if parallel else add_chunks_and_kick
+    kick(fbuf, tbuf, reach, force, torque, v, omega, mass, inertia, h, g)
+    assert np.array_equal(force, want_f) and np.array_equal(torque, want_t)
+    np.testing.assert_array_equal(v, v0 + (h / mass)[:, None] * want_f)
+    np.testing.assert_array_equal(omega, omega0 + (h / inertia)[:, None] * want_t)
+    owner = (np.arange(n) * 3) // n
+    for c in range(3):
+        mine = owner == c
+        np.testing.assert_array_equal(fbuf[c, mine, 2], -9.81 * mass[mine])
+        assert not fbuf[c, ~mine].any() and not fbuf[c, :, :2].any() and not tbuf[c].any()
 
 
 class NoForce:

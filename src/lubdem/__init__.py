@@ -6,9 +6,10 @@ The public API is re-exported lazily here (importing ``lubdem`` stays cheap); se
 
 __version__ = "0.1.0"
 
-from lubdem import _cache
+from lubdem import _cache, _threading
 
 _cache.configure()
+_threading.configure()
 
 _EXPORTS = {
     "ParticleState": "lubdem.state",

@@ -240,6 +240,13 @@ def write_history(hist, k, s, j_film):
     hist[k, FILM_SLOT] = j_film
 
 
+@njit(cache=True, inline="always")
+def add_to_row(buf, i, ax, ay, az):
+    buf[i, 0] += ax
+    buf[i, 1] += ay
+    buf[i, 2] += az
+
+
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=FMA)
 def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pairs,
                    wall_chunk_start, wall_point, wall_normal, wall_velocity, wall_type, model,
@@ -283,11 +290,11 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
         # whole blocks; the columns past a short block hold an earlier pair, or ones, so they
         # stay finite (the Python reference, NUMBA_DISABLE_JIT, raises on 1 / 0).
         S = np.ones(NSCRATCH * BLOCK)
-        models = np.zeros(BLOCK, dtype=model.dtype)
-        rows = np.zeros(BLOCK, dtype=np.uintp)
         for k0 in range(chunk_start[c], chunk_start[c + 1], BLOCK):
             m = min(BLOCK, chunk_start[c + 1] - k0)
-            uniform = True
+            uniform = True  # all of the first pair's type: the law's common path applies
+            t0i = np.uintp(ptype[np.uintp(pairs[np.uintp(k0), 0])])
+            t0j = np.uintp(ptype[np.uintp(pairs[np.uintp(k0), 1])])
             for b in range(m):
                 # Unsigned rows: a signed index costs a negative-index wrap (shift, mask, add)
                 # on every array access.
@@ -312,9 +319,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 S[_RI * BLOCK + b] = ri
                 S[_RJ * BLOCK + b] = rj
                 S[_REACH2 * BLOCK + b] = reach * reach
-                models[b] = model[ti, tj]
-                rows[b] = ti * ntypes + tj
-                uniform = uniform and rows[b] == rows[0]
+                uniform = uniform and ti == t0i and tj == t0j
                 S[_DVX * BLOCK + b] = v[i, 0] - v[j, 0]
                 S[_DVY * BLOCK + b] = v[i, 1] - v[j, 1]
                 S[_DVZ * BLOCK + b] = (v[i, zc] - v[j, zc]) * zf
@@ -328,40 +333,58 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 S[_MJ * BLOCK + b] = mass[j]
                 gather_history(S, b, hist, k)
             if uniform:
-                block_common_laws(S, models[0], param_row(params, rows[0]), dt, diag)
+                block_common_laws(S, model[t0i, t0j], param_row(params, t0i * ntypes + t0j),
+                                  dt, diag)
             else:  # pairs of several types: the full law for each
                 S[_OK * BLOCK:(_OK + 1) * BLOCK] = 0.0
+            # The force and torque on i are summed over its run of consecutive pairs and
+            # added to its row once: fewer stores (about three pairs per row in a settled
+            # bed), 4 % off the loop at N = 1e5.
+            ci = np.uintp(pairs[np.uintp(k0), 0])
+            fix = fiy = fiz = tix = tiy = tiz = 0.0
             for b in range(m):
                 k = np.uintp(k0 + b)
                 i = np.uintp(pairs[k, 0])
                 j = np.uintp(pairs[k, 1])
+                if i != ci:
+                    add_to_row(fb, ci, fix, fiy, fiz)
+                    add_to_row(tb, ci, tix, tiy, tiz)
+                    fix = fiy = fiz = tix = tiy = tiz = 0.0
+                    ci = i
                 if S[_OK * BLOCK + b] != 0.0:
                     res = stored_result(S, b)
                 else:
-                    res = block_full_law(S, b, models[b], dt, param_row(params, rows[b]),
+                    ti = np.uintp(ptype[i])
+                    tj = np.uintp(ptype[j])
+                    res = block_full_law(S, b, model[ti, tj], dt,
+                                         param_row(params, ti * ntypes + tj),
                                          block_history(S, b) + (hist[k, FILM_SLOT],))
                 fx, fy, fz, cx, cy, cz, s, j_film, e_el, p_d, p_l, p_f = res
                 if diag is not None:
                     sums = (sums[0] + e_el, sums[1] + p_d, sums[2] + p_l, sums[3] + p_f)
                 write_history(hist, k, s, j_film)
-                fb[i, 0] += fx
-                fb[i, 1] += fy
-                fb[i, 2] += fz
+                fix += fx
+                fiy += fy
+                fiz += fz
                 fb[j, 0] -= fx
                 fb[j, 1] -= fy
                 fb[j, 2] -= fz
                 li = S[_LI * BLOCK + b]
                 lj = S[_LJ * BLOCK + b]
-                tb[i, 0] += li * cx
-                tb[i, 1] += li * cy
-                tb[i, 2] += li * cz
+                tix += li * cx
+                tiy += li * cy
+                tiz += li * cz
                 tb[j, 0] += lj * cx
                 tb[j, 1] += lj * cy
                 tb[j, 2] += lj * cz
+            add_to_row(fb, ci, fix, fiy, fiz)
+            add_to_row(tb, ci, tix, tiy, tiz)
         # Wall candidates of this chunk's particles, in blocks likewise.
         for k0 in range(wall_chunk_start[c], wall_chunk_start[c + 1], BLOCK):
             m = min(BLOCK, wall_chunk_start[c + 1] - k0)
             uniform = True
+            t0i = np.uintp(ptype[np.uintp(wall_pairs[np.uintp(k0), 0])])
+            t0w = np.uintp(wall_type[np.uintp(wall_pairs[np.uintp(k0), 1])])
             for b in range(m):
                 kw = np.uintp(k0 + b)
                 i = np.uintp(wall_pairs[kw, 0])
@@ -393,12 +416,11 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 S[_WR * BLOCK + b] = radius[i]
                 S[_WM * BLOCK + b] = mass[i]
                 S[_WGAP * BLOCK + b] = gap_range[ti, tw]
-                models[b] = model[ti, tw]
-                rows[b] = ti * ntypes + tw
-                uniform = uniform and rows[b] == rows[0]
+                uniform = uniform and ti == t0i and tw == t0w
                 gather_history(S, b, wall_hist, kw)
             if uniform:
-                block_common_wall_laws(S, models[0], param_row(params, rows[0]), dt, diag)
+                block_common_wall_laws(S, model[t0i, t0w], param_row(params, t0i * ntypes + t0w),
+                                       dt, diag)
             else:
                 S[_OK * BLOCK:(_OK + 1) * BLOCK] = 0.0
             for b in range(m):
@@ -407,7 +429,10 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 if S[_OK * BLOCK + b] != 0.0:
                     res = stored_result(S, b)
                 else:
-                    res = block_full_wall_law(S, b, models[b], dt, param_row(params, rows[b]),
+                    ti = np.uintp(ptype[i])
+                    tw = np.uintp(wall_type[np.uintp(wall_pairs[kw, 1])])
+                    res = block_full_wall_law(S, b, model[ti, tw], dt,
+                                              param_row(params, ti * ntypes + tw),
                                               block_history(S, b) + (wall_hist[kw, FILM_SLOT],))
                 fx, fy, fz, cx, cy, cz, s, j_film, e_el, p_d, p_l, p_f = res
                 if diag is not None:
@@ -471,35 +496,38 @@ def film_work(x, v, pairs, npairs, hist, wall_pairs, nwall, wall_hist, wall_norm
 
 
 @njit(cache=True, inline="always")
-def take_chunk_sum(buf, i, a, reset):
-    """Sum over the chunks of buf[:, i, a], in chunk order, leaving ``reset`` in chunk 0 and
-    zeros in the others."""
-    f = buf[0, i, a]
-    buf[0, i, a] = reset
-    for c in range(1, buf.shape[0]):
+def take_chunk_sum(buf, i, a, first, own, reset):
+    """Sum of buf[first..own, i, a], in chunk order, leaving ``reset`` in chunk ``own`` (the
+    row's owner, the last chunk that can touch it) and zeros in the others."""
+    f = buf[first, i, a]
+    for c in range(first + 1, own + 1):
+        buf[c - 1, i, a] = 0.0
         f += buf[c, i, a]
-        buf[c, i, a] = 0.0
+    buf[own, i, a] = reset
     return f
 
 
 @njit(cache=True)
-def sum_and_kick_range(start, stop, fbuf, tbuf, force, torque, v, omega, mass, inertia, h,
-                       g):
-    """``add_chunks_and_kick`` for the particle rows start..stop-1."""
+def sum_and_kick_range(start, stop, first, own, fbuf, tbuf, force, torque, v, omega, mass,
+                       inertia, h, g):
+    """``add_chunks_and_kick`` for the particle rows start..stop-1, summing the buffers of
+    chunks first..own (the others hold zeros on these rows)."""
     # The axes written out, as in integrate.advance_range: in 2D the third reads column 1
     # (the buffers' column 2 holds zeros there) and is written first, then overwritten.
     zc = min(2, force.shape[1] - 1)
+    first = np.uintp(first)
+    own = np.uintp(own)
     for i in range(np.uintp(start), np.uintp(stop)):  # unsigned: no negative-index wrap
         m = mass[i]
-        fx = take_chunk_sum(fbuf, i, 0, m * g[0])
-        fy = take_chunk_sum(fbuf, i, 1, m * g[1])
-        fz = take_chunk_sum(fbuf, i, 2, m * g[2])
+        fx = take_chunk_sum(fbuf, i, 0, first, own, m * g[0])
+        fy = take_chunk_sum(fbuf, i, 1, first, own, m * g[1])
+        fz = take_chunk_sum(fbuf, i, 2, first, own, m * g[2])
         force[i, zc] = fz
         force[i, 1] = fy
         force[i, 0] = fx
-        tx = take_chunk_sum(tbuf, i, 0, 0.0)
-        ty = take_chunk_sum(tbuf, i, 1, 0.0)
-        tz = take_chunk_sum(tbuf, i, 2, 0.0)
+        tx = take_chunk_sum(tbuf, i, 0, first, own, 0.0)
+        ty = take_chunk_sum(tbuf, i, 1, first, own, 0.0)
+        tz = take_chunk_sum(tbuf, i, 2, first, own, 0.0)
         torque[i, 0] = tx
         torque[i, 1] = ty
         torque[i, 2] = tz
@@ -517,24 +545,44 @@ def sum_and_kick_range(start, stop, fbuf, tbuf, force, torque, v, omega, mass, i
 
 
 @njit(cache=True)
-def add_chunks_and_kick(fbuf, tbuf, force, torque, v, omega, mass, inertia, h, g):
-    """force (n, dim) = the chunk buffers summed in chunk order, likewise torque (n, 3), and
-    the buffers reset for the next evaluation: to zero, except chunk 0's force, which is set
-    to m g for the acceleration g (3,) [m/s^2] (zeros: none), the body force that evaluation
-    would add first (``Simulation`` skips its gravity provider then). If h != 0, the closing
-    half kick v += h F/m, omega += h T/I in the same pass."""
-    sum_and_kick_range(0, force.shape[0], fbuf, tbuf, force, torque, v, omega, mass, inertia, h,
+def sum_chunk_rows(c, reach, fbuf, tbuf, force, torque, v, omega, mass, inertia, h, g):
+    """``add_chunks_and_kick`` for chunk c's own particle rows. An earlier chunk b touches
+    rows below reach[b] only, so the rows split into runs by the first chunk that can hold a
+    force there: buffers that are zero on a row are not read (adding +0 changes no sum)."""
+    nchunks, n, _ = fbuf.shape
+    lo, hi = c * n // nchunks, (c + 1) * n // nchunks
+    start, top = lo, 0
+    for b in range(c):  # rows start..end-1 are touched by chunk b, and by none before it
+        top = max(top, reach[b])
+        end = min(hi, top)
+        if end > start:
+            sum_and_kick_range(start, end, b, c, fbuf, tbuf, force, torque, v, omega, mass,
+                               inertia, h, g)
+            start = end
+    sum_and_kick_range(start, hi, c, c, fbuf, tbuf, force, torque, v, omega, mass, inertia, h,
                        g)
 
 
+@njit(cache=True)
+def add_chunks_and_kick(fbuf, tbuf, reach, force, torque, v, omega, mass, inertia, h, g):
+    """force (n, dim) = the chunk buffers summed in chunk order, likewise torque (n, 3), and
+    the buffers reset for the next evaluation: to zero, except that each row's owner chunk
+    (the one whose particle range holds it) gets m g for the acceleration g (3,) [m/s^2]
+    (zeros: none), the body force that evaluation would add first (``Simulation`` skips its
+    gravity provider then). reach (nchunks,): chunk c's buffer is zero on rows >= reach[c]
+    (``chunk_reach``; n: anywhere). If h != 0, the closing half kick v += h F/m,
+    omega += h T/I in the same pass."""
+    for c in range(fbuf.shape[0]):
+        sum_chunk_rows(c, reach, fbuf, tbuf, force, torque, v, omega, mass, inertia, h, g)
+
+
 @njit(cache=True, parallel=True)
-def add_chunks_and_kick_parallel(fbuf, tbuf, force, torque, v, omega, mass, inertia, h, g):
-    """``add_chunks_and_kick`` on threads, one particle range per chunk buffer: the same
-    numbers (each particle independent, chunk order kept)."""
-    nchunks, n, _ = fbuf.shape
-    for c in prange(nchunks):
-        sum_and_kick_range(c * n // nchunks, (c + 1) * n // nchunks, fbuf, tbuf, force, torque,
-                           v, omega, mass, inertia, h, g)
+def add_chunks_and_kick_parallel(fbuf, tbuf, reach, force, torque, v, omega, mass, inertia, h,
+                                 g):
+    """``add_chunks_and_kick`` on threads, one chunk's particle rows each: the same numbers
+    (each particle independent, chunk order kept)."""
+    for c in prange(fbuf.shape[0]):
+        sum_chunk_rows(c, reach, fbuf, tbuf, force, torque, v, omega, mass, inertia, h, g)
 
 
 def chunk_bounds(pairs: np.ndarray, npairs: int, n: int, nchunks: int,
@@ -544,3 +592,15 @@ def chunk_bounds(pairs: np.ndarray, npairs: int, n: int, nchunks: int,
     low = pairs[:npairs, 0] if by_first else np.minimum(pairs[:npairs, 0], pairs[:npairs, 1])
     edges = (n * np.arange(nchunks + 1)) // nchunks
     return np.searchsorted(low, edges).astype(np.int64)
+
+
+def chunk_reach(pairs: np.ndarray, chunk_start: np.ndarray, n: int) -> np.ndarray:
+    """(nchunks,) one past the highest particle row each chunk's pairs touch, at least its
+    own range's end: the chunk's buffer is zero on the rows from there on."""
+    nchunks = chunk_start.shape[0] - 1
+    reach = (n * np.arange(1, nchunks + 1)) // nchunks
+    for c in range(nchunks):
+        a, b = chunk_start[c], chunk_start[c + 1]
+        if b > a:
+            reach[c] = max(reach[c], int(pairs[a:b].max()) + 1)
+    return reach.astype(np.int64)

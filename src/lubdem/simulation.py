@@ -18,7 +18,7 @@ import numpy as np
 from lubdem import health
 from lubdem.contact.dispatch import LUBRICATION_PAPER, LUBRICATION_ROUGH
 from lubdem.forces import (DIAG_NAMES, NDIAG, add_chunks_and_kick, add_chunks_and_kick_parallel,
-                           chunk_bounds, contact_forces, film_work)
+                           chunk_bounds, chunk_reach, contact_forces, film_work)
 from lubdem.integrate import (add_acceleration, add_acceleration_parallel, advance,
                               advance_parallel)
 from lubdem.materials import ContactTables, collision_time
@@ -172,7 +172,7 @@ class Simulation:
     A state at step 0 gets its pair list and initial forces computed here; a later state (for
     example ``RunState.from_dict`` of a saved one) continues exactly where it stopped.
 
-    Between steps the first force buffer holds the next evaluation's weights m g (see
+    Between steps the force buffers hold the next evaluation's weights m g (see
     ``compute_forces``): change particle masses or row order only through this class's
     methods (``sort_particles``, ``remove_particles``), which account for it.
     """
@@ -209,7 +209,7 @@ class Simulation:
         self._film_booking = self.system.track_energy and self.system.has_film
         self._v_pred = np.empty_like(p.v)
         self._w_pred = np.empty_like(p.omega)
-        # The gravity provider whose m g the first buffer holds (compute_forces), if any.
+        # The gravity provider whose m g the buffers hold (compute_forces), if any.
         self._preloaded = None
         self._no_body = np.zeros(3)
 
@@ -221,15 +221,20 @@ class Simulation:
         return g3
 
     def _drop_preload(self):
-        """Clear the m g the last sum pass left in the first buffer (rows or masses moved)."""
+        """Clear the m g the last sum pass left in the buffers (rows or masses moved)."""
         if self._preloaded is not None:
-            self._fbuf[0].fill(0.0)
+            self._fbuf.fill(0.0)
             self._preloaded = None
 
     def _set_chunks(self):
         pl, n, nchunks = self.state.pairs, self.state.particles.n, self._fbuf.shape[0]
         self._chunks = chunk_bounds(pl.pairs, pl.npairs, n, nchunks)
         self._wall_chunks = chunk_bounds(pl.wall_pairs, pl.nwall, n, nchunks, by_first=True)
+        # The rows each chunk's buffer can be non-zero on, for the sum pass; body forces
+        # (added to the first buffer on every row) extend the first chunk's to all rows.
+        self._reach = chunk_reach(pl.pairs, self._chunks, n)
+        self._reach_body = self._reach.copy()
+        self._reach_body[0] = n
 
     def _rebuild(self, old_ids=None):
         p, w = self.state.particles, self.system.walls
@@ -259,8 +264,8 @@ class Simulation:
         pl = s.pairs
         # Contacts always see system.dt: free-flight steps have no listed pairs.
         # Body forces go into the first chunk buffer (zero between evaluations, or holding the
-        # gravity the last sum left there), contacts add to it, and one pass sums the buffers
-        # into the state and kicks.
+        # gravity the last sum left in each row's owner chunk), contacts add to the buffers,
+        # and one pass sums them into the state and kicks.
         providers = st.providers
         if providers and providers[0] is self._preloaded:
             providers = providers[1:]  # the last sum left this gravity's m g in the buffer
@@ -273,14 +278,15 @@ class Simulation:
                        w.velocity, w.type, st.tables.model, st.tables.flat_params,
                        st.tables.gap_range, self._box_len, st.dt, pl.hist, pl.wall_hist,
                        self._fbuf, self._tbuf, self._diag)
-        # The sum pass resets the first buffer to the next evaluation's m g of a gravity
-        # provider listed first: the same numbers as adding it to zeros, without a pass.
+        # The sum pass resets the buffers to the next evaluation's m g of a gravity provider
+        # listed first: the same numbers as adding it to zeros, without a pass.
         first = st.providers[0] if st.providers else None
         self._preloaded = first if isinstance(first, Gravity) else None
         g = self._no_body if self._preloaded is None else self._padded_g(self._preloaded)
         summing = add_chunks_and_kick_parallel if st.threads > 1 else add_chunks_and_kick
-        summing(self._fbuf, self._tbuf, p.force, p.torque, p.v, p.omega, p.mass, p.inertia, kick,
-                g)
+        reach = self._reach_body if providers else self._reach
+        summing(self._fbuf, self._tbuf, reach, p.force, p.torque, p.v, p.omega, p.mass,
+                p.inertia, kick, g)
         if self._diag is not None:  # (without, they stay NaN: _alloc)
             d = self._diag.sum(axis=0)
             for k, name in enumerate(DIAG_NAMES):
