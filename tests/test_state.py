@@ -8,10 +8,19 @@ from lubdem.testing import floor, kv_spec, make_sim
 from test_history import pile
 
 
-def test_state_round_trip_continues_bitwise(tmp_path):
-    a = pile()
+def pile_on(threads):
+    sim = pile()
+    sim.system.threads = threads
+    return Simulation(sim.system, RunState.initial(sim.state.particles, sim.system.skin))
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_state_round_trip_continues_bitwise(tmp_path, threads):
+    """Saved at step 700 and continued to 1500, across a sort (due at step 1000) that also
+    rebalances the chunks: the same run bit for bit."""
+    a = pile_on(threads)
     a.run_steps(1500)
-    b = pile()
+    b = pile_on(threads)
     b.run_steps(700)
     assert np.count_nonzero(b.state.pairs.hist) + np.count_nonzero(b.state.pairs.wall_hist) > 0
     np.savez(tmp_path / "state.npz", **b.state.to_dict())
@@ -22,14 +31,13 @@ def test_state_round_trip_continues_bitwise(tmp_path):
     for key in ("x", "v", "omega", "force"):
         assert np.array_equal(getattr(a.state.particles, key), getattr(c.state.particles, key))
     assert a.state.time == c.state.time and a.state.energy == c.state.energy
+    assert a.state.sort_step > 700 and np.array_equal(a.state.chunk_rows, c.state.chunk_rows)
 
 
 def test_two_threads_match_one_thread_and_are_deterministic():
     runs = []
     for threads in (1, 2, 2):
-        sim = pile()
-        sim.system.threads = threads
-        sim = Simulation(sim.system, RunState.initial(sim.state.particles, sim.system.skin))
+        sim = pile_on(threads)
         sim.run_steps(1000)
         runs.append(sim.state.particles)
     one, two, two_again = runs
@@ -76,6 +84,7 @@ def test_parallel_integration_passes_equal_the_serial_ones_bitwise():
     n = 1001
     args = [rng.random((n, 3)) for _ in range(5)] + [1.0 + rng.random(n), 1.0 + rng.random(n)]
     buffers = rng.random((2, n, 3)), rng.random((2, n, 3))
+    rows = np.array([0, n // 2, n])
     reach = np.array([n, n])  # both buffers hold forces on every row
     box = np.array([0.5, 0.0, 0.0])  # one periodic axis
     runs = []
@@ -86,7 +95,7 @@ def test_parallel_integration_passes_equal_the_serial_ones_bitwise():
         common = (x, v, w, f, t, m, inertia, 1e-3, np.zeros(3), box, args[0], vp, wp)
         d2 = advance_parallel(*common, 2) if parallel else advance(*common)
         kick = add_chunks_and_kick_parallel if parallel else add_chunks_and_kick
-        kick(fbuf, tbuf, reach, f, t, v, w, m, inertia, 5e-4, np.array([0.0, 0.0, -9.81]))
+        kick(fbuf, tbuf, rows, reach, f, t, v, w, m, inertia, 5e-4, np.array([0.0, 0.0, -9.81]))
         runs.append((d2, x, v, w, vp, wp, f, t, fbuf, tbuf))
     for a, b in zip(*runs):
         assert np.array_equal(a, b)
@@ -94,19 +103,20 @@ def test_parallel_integration_passes_equal_the_serial_ones_bitwise():
 
 @pytest.mark.parametrize("parallel", [False, True])
 def test_the_sum_pass_reads_each_buffer_only_where_its_chunk_can_reach(parallel):
-    """Three chunk buffers, each zero from its reach on (and, as contacts leave them, below
-    its own rows): the pass gives the chunk-order sum b0 + b1 + b2 on every row, and leaves
-    m g in each row's owner buffer and zeros elsewhere. The reaches are uneven, one past the
-    next chunk's rows."""
+    """Three chunk buffers of uneven row ranges, each zero from its reach on (and, as
+    contacts leave them, below its own rows): the pass gives the chunk-order sum
+    b0 + b1 + b2 on every row, and leaves m g in each row's owner buffer and zeros elsewhere.
+    Chunk 0 reaches past chunk 1's rows, chunk 1 only just into chunk 2's."""
     from lubdem.forces import add_chunks_and_kick, add_chunks_and_kick_parallel
 
     rng = np.random.default_rng(7)
     n = 900
-    reach = np.array([700, 450, n])  # chunk 0 spills past chunk 1's rows, chunk 1 barely
+    rows = np.array([0, 200, 440, n])
+    reach = np.array([700, 450, n])
     fbuf, tbuf = rng.random((3, n, 3)), rng.random((3, n, 3))
     for c in range(3):
         for buf in (fbuf, tbuf):
-            buf[c, : c * n // 3] = 0.0
+            buf[c, : rows[c]] = 0.0
             buf[c, reach[c]:] = 0.0
     want_f, want_t = fbuf[0] + fbuf[1] + fbuf[2], tbuf[0] + tbuf[1] + tbuf[2]
     mass, inertia = 1.0 + rng.random(n), 1.0 + rng.random(n)
@@ -115,15 +125,34 @@ def test_the_sum_pass_reads_each_buffer_only_where_its_chunk_can_reach(parallel)
     force, torque = np.empty((n, 3)), np.empty((n, 3))
     g, h = np.array([0.0, 0.0, -9.81]), 5e-4
     kick = add_chunks_and_kick_parallel if parallel else add_chunks_and_kick
-    kick(fbuf, tbuf, reach, force, torque, v, omega, mass, inertia, h, g)
+    kick(fbuf, tbuf, rows, reach, force, torque, v, omega, mass, inertia, h, g)
     assert np.array_equal(force, want_f) and np.array_equal(torque, want_t)
     np.testing.assert_array_equal(v, v0 + (h / mass)[:, None] * want_f)
     np.testing.assert_array_equal(omega, omega0 + (h / inertia)[:, None] * want_t)
-    owner = (np.arange(n) * 3) // n
+    owner = np.searchsorted(rows, np.arange(n), side="right") - 1
     for c in range(3):
         mine = owner == c
         np.testing.assert_array_equal(fbuf[c, mine, 2], -9.81 * mass[mine])
         assert not fbuf[c, ~mine].any() and not fbuf[c, :, :2].any() and not tbuf[c].any()
+
+
+def test_chunks_split_the_rows_by_their_listed_work():
+    """Pairs crowded into the first rows: two chunks split those rows between them, not the
+    row count; with nothing listed the rows split evenly."""
+    from lubdem.forces import ENTRY_WORK, ROW_WORK, chunk_bounds, chunk_rows
+
+    n = 1000
+    low = np.repeat(np.arange(100), 30)  # 30 pairs for each of rows 0-99
+    pairs = np.stack([low, low + 1], axis=1)
+    walls = np.zeros((0, 2), dtype=np.int64)
+    rows = chunk_rows(pairs, len(pairs), walls, 0, n, 2)
+    below = (ENTRY_WORK * 30 * np.minimum(np.arange(n + 1), 100)
+             + ROW_WORK * np.arange(n + 1))
+    e = rows[1]  # the rows below it hold half the work, to within one row's
+    assert rows[0] == 0 and rows[2] == n and below[e] <= below[n] / 2 < below[e + 1]
+    bounds = chunk_bounds(pairs, len(pairs), rows)
+    np.testing.assert_array_equal(bounds, [0, 30 * e, len(pairs)])  # the pairs of each
+    np.testing.assert_array_equal(chunk_rows(pairs, 0, walls, 0, n, 2), [0, n // 2, n])
 
 
 class NoForce:
@@ -152,3 +181,23 @@ def test_gravity_left_in_the_buffer_equals_adding_it_each_step():
     np.testing.assert_array_equal(a._fbuf[0, :, 2], a.state.particles.mass * -9.81)
     for key in ("x", "v", "omega", "force", "torque"):
         assert np.array_equal(getattr(a.state.particles, key), getattr(b.state.particles, key))
+
+
+def test_forced_rebuilds_leave_a_two_thread_trajectory_bitwise_unchanged():
+    """Plain rebuilds keep the chunks' rows (balanced at the start), so extra rebuilds change
+    no sum; without re-sorting, whose time rebuilds would shift."""
+    a, b = pile_on(2), pile_on(2)
+    for sim in (a, b):
+        sim.system.sort_interval = 0
+    rows = a.state.chunk_rows.copy()
+    assert not np.array_equal(rows, [0, 20, 40])  # balanced by work, not by row count
+    for k in range(3000):
+        a.step()
+        b.step()
+        if k % 7 == 0:
+            b.rebuild_neighbors()
+    assert b.state.pairs.builds > a.state.pairs.builds + 100
+    assert np.array_equal(b.state.chunk_rows, rows)
+    for key in ("x", "v", "omega"):
+        assert np.array_equal(getattr(a.state.particles, key), getattr(b.state.particles, key))
+

@@ -1,10 +1,12 @@
 """The generic contact loop: geometry, relative velocity and scatter around a model's pair law.
 
 Pair and wall contacts are evaluated in ``nchunks`` independent chunks, each accumulating into
-its own force/torque buffer; the buffers are then summed in chunk order. Chunks are split by
-the lower row index of the pair (the lists are sorted by it), so the order in which forces are
-added is fixed by the particle order and the chunk count alone: results are bitwise
-reproducible for a given thread count and independent of when the pair list was rebuilt.
+its own force/torque buffer; the buffers are then summed in chunk order. Each chunk owns a
+contiguous range of particle rows (``chunk_rows``, balanced by listed work when the rows are
+set or re-sorted, and kept through plain rebuilds) and takes the pairs whose lower row it owns
+(the lists are sorted by it), so the order in which forces are added is fixed by the particle
+order and those ranges: results are bitwise reproducible for a given thread count and
+independent of when the pair list was rebuilt.
 
 Contact geometry (physics.md sec. 1): n = (x_j - x_i)/d points from i to j; gap
 h = d - r_i - r_j; the contact point lies mid-gap, at lever arm l_i = r_i + h/2 from i (for a
@@ -545,12 +547,12 @@ def sum_and_kick_range(start, stop, first, own, fbuf, tbuf, force, torque, v, om
 
 
 @njit(cache=True)
-def sum_chunk_rows(c, reach, fbuf, tbuf, force, torque, v, omega, mass, inertia, h, g):
+def sum_chunk_rows(c, row_edges, reach, fbuf, tbuf, force, torque, v, omega, mass, inertia, h,
+                   g):
     """``add_chunks_and_kick`` for chunk c's own particle rows. An earlier chunk b touches
     rows below reach[b] only, so the rows split into runs by the first chunk that can hold a
     force there: buffers that are zero on a row are not read (adding +0 changes no sum)."""
-    nchunks, n, _ = fbuf.shape
-    lo, hi = c * n // nchunks, (c + 1) * n // nchunks
+    lo, hi = row_edges[c], row_edges[c + 1]
     start, top = lo, 0
     for b in range(c):  # rows start..end-1 are touched by chunk b, and by none before it
         top = max(top, reach[b])
@@ -564,41 +566,62 @@ def sum_chunk_rows(c, reach, fbuf, tbuf, force, torque, v, omega, mass, inertia,
 
 
 @njit(cache=True)
-def add_chunks_and_kick(fbuf, tbuf, reach, force, torque, v, omega, mass, inertia, h, g):
+def add_chunks_and_kick(fbuf, tbuf, row_edges, reach, force, torque, v, omega, mass, inertia,
+                        h, g):
     """force (n, dim) = the chunk buffers summed in chunk order, likewise torque (n, 3), and
     the buffers reset for the next evaluation: to zero, except that each row's owner chunk
-    (the one whose particle range holds it) gets m g for the acceleration g (3,) [m/s^2]
-    (zeros: none), the body force that evaluation would add first (``Simulation`` skips its
-    gravity provider then). reach (nchunks,): chunk c's buffer is zero on rows >= reach[c]
-    (``chunk_reach``; n: anywhere). If h != 0, the closing half kick v += h F/m,
-    omega += h T/I in the same pass."""
+    (chunk c owns rows row_edges[c]..row_edges[c + 1] - 1, ``chunk_rows``) gets m g for the
+    acceleration g (3,) [m/s^2] (zeros: none), the body force that evaluation would add
+    first (``Simulation`` skips its gravity provider then). reach (nchunks,): chunk c's
+    buffer is zero on rows >= reach[c] (``chunk_reach``; n: anywhere). If h != 0, the
+    closing half kick v += h F/m, omega += h T/I in the same pass."""
     for c in range(fbuf.shape[0]):
-        sum_chunk_rows(c, reach, fbuf, tbuf, force, torque, v, omega, mass, inertia, h, g)
+        sum_chunk_rows(c, row_edges, reach, fbuf, tbuf, force, torque, v, omega, mass,
+                       inertia, h, g)
 
 
 @njit(cache=True, parallel=True)
-def add_chunks_and_kick_parallel(fbuf, tbuf, reach, force, torque, v, omega, mass, inertia, h,
-                                 g):
+def add_chunks_and_kick_parallel(fbuf, tbuf, row_edges, reach, force, torque, v, omega, mass,
+                                 inertia, h, g):
     """``add_chunks_and_kick`` on threads, one chunk's particle rows each: the same numbers
     (each particle independent, chunk order kept)."""
     for c in prange(fbuf.shape[0]):
-        sum_chunk_rows(c, reach, fbuf, tbuf, force, torque, v, omega, mass, inertia, h, g)
+        sum_chunk_rows(c, row_edges, reach, fbuf, tbuf, force, torque, v, omega, mass,
+                       inertia, h, g)
 
 
-def chunk_bounds(pairs: np.ndarray, npairs: int, n: int, nchunks: int,
+#: A chunk's work per list entry and per particle row, in the ratio of their costs: the
+#: contact loop takes 17-19 ns per pair or wall candidate, the sum pass about 7 ns per row
+#: (N = 1e4 and 1e5, docs/performance.md). Integers, so the running sums are exact.
+ENTRY_WORK, ROW_WORK = 5, 2
+
+
+def chunk_rows(pairs: np.ndarray, npairs: int, wall_pairs: np.ndarray, nwall: int, n: int,
+               nchunks: int) -> np.ndarray:
+    """Row edges (nchunks + 1,) of the chunks: contiguous particle ranges with about equal
+    work, ``ENTRY_WORK`` for each pair (at its lower row) and wall candidate (at its
+    particle), ``ROW_WORK`` per row (equal row counts where nothing is listed)."""
+    low = np.minimum(pairs[:npairs, 0], pairs[:npairs, 1])
+    entries = np.bincount(low, minlength=n) + np.bincount(wall_pairs[:nwall, 0], minlength=n)
+    cum = np.cumsum(ENTRY_WORK * entries + ROW_WORK)
+    total = int(cum[-1]) if n else 0
+    inner = np.searchsorted(cum, total * np.arange(1, nchunks) // nchunks, side="right")
+    return np.concatenate(([0], inner, [n])).astype(np.int64)
+
+
+def chunk_bounds(pairs: np.ndarray, npairs: int, row_edges: np.ndarray,
                  by_first: bool = False) -> np.ndarray:
     """List ranges per chunk: chunk c takes the entries whose lower row index (or first row,
-    for wall candidates) lies in its share of the particles."""
+    for wall candidates) lies in its rows, row_edges[c]..row_edges[c + 1] - 1."""
     low = pairs[:npairs, 0] if by_first else np.minimum(pairs[:npairs, 0], pairs[:npairs, 1])
-    edges = (n * np.arange(nchunks + 1)) // nchunks
-    return np.searchsorted(low, edges).astype(np.int64)
+    return np.searchsorted(low, row_edges).astype(np.int64)
 
 
-def chunk_reach(pairs: np.ndarray, chunk_start: np.ndarray, n: int) -> np.ndarray:
+def chunk_reach(pairs: np.ndarray, chunk_start: np.ndarray, row_edges: np.ndarray) -> np.ndarray:
     """(nchunks,) one past the highest particle row each chunk's pairs touch, at least its
     own range's end: the chunk's buffer is zero on the rows from there on."""
     nchunks = chunk_start.shape[0] - 1
-    reach = (n * np.arange(1, nchunks + 1)) // nchunks
+    reach = row_edges[1:].copy()
     for c in range(nchunks):
         a, b = chunk_start[c], chunk_start[c + 1]
         if b > a:

@@ -18,7 +18,7 @@ import numpy as np
 from lubdem import health
 from lubdem.contact.dispatch import LUBRICATION_PAPER, LUBRICATION_ROUGH
 from lubdem.forces import (DIAG_NAMES, NDIAG, add_chunks_and_kick, add_chunks_and_kick_parallel,
-                           chunk_bounds, chunk_reach, contact_forces, film_work)
+                           chunk_bounds, chunk_reach, chunk_rows, contact_forces, film_work)
 from lubdem.integrate import (add_acceleration, add_acceleration_parallel, advance,
                               advance_parallel)
 from lubdem.materials import ContactTables, collision_time
@@ -92,6 +92,9 @@ class RunState:
     time: float = 0.0  # [s]
     step: int = 0
     sort_step: int = 0  # step of the last spatial sort
+    #: Particle row edges of the force loop's chunks (``forces.chunk_rows``), set when the
+    #: rows were last balanced; None until a ``Simulation`` sets them.
+    chunk_rows: np.ndarray | None = None
     #: Integrated contact dissipation by mechanism [J] (``ENERGY_KEYS``).
     energy: dict = field(default_factory=lambda: {k: 0.0 for k in ENERGY_KEYS})
     rng_state: dict = field(default_factory=dict)
@@ -114,6 +117,8 @@ class RunState:
                   "pairs/wall_hist": pl.wall_hist[: pl.nwall], "pairs/wall_ref": pl.wall_ref,
                   "time": np.array(self.time), "step": np.array(self.step),
                   "sort_step": np.array(self.sort_step)})
+        if self.chunk_rows is not None:
+            d["chunk_rows"] = self.chunk_rows
         d.update({f"energy/{k}": np.array(v) for k, v in self.energy.items()})
         d["rng_state"] = np.array(json.dumps(self.rng_state))
         return d
@@ -135,6 +140,8 @@ class RunState:
         return cls(particles=particles, pairs=pl,
                    time=float(d["time"]), step=int(d["step"]),
                    sort_step=int(d.get("sort_step", 0)),
+                   chunk_rows=(np.asarray(d["chunk_rows"], np.int64).copy()
+                               if "chunk_rows" in d else None),
                    energy={k.split("/", 1)[1]: float(v) for k, v in d.items()
                            if k.startswith("energy/")},
                    rng_state=json.loads(str(d["rng_state"])))
@@ -190,9 +197,10 @@ class Simulation:
         self._v_pred = np.empty(0)
         self._w_pred = np.empty(0)
         numba.set_num_threads(max(1, min(system.threads, numba.config.NUMBA_NUM_THREADS)))
+        self._rows = None  # the chunks' particle row edges (_set_chunks)
         self._alloc()
         if state.step == 0:
-            self._rebuild()
+            self._rebuild(rebalance=True)
             self.compute_forces(state.particles.v, state.particles.omega)
         else:  # a restored state carries its pair list and the forces of its last step
             self._set_chunks()
@@ -226,23 +234,36 @@ class Simulation:
             self._fbuf.fill(0.0)
             self._preloaded = None
 
-    def _set_chunks(self):
-        pl, n, nchunks = self.state.pairs, self.state.particles.n, self._fbuf.shape[0]
-        self._chunks = chunk_bounds(pl.pairs, pl.npairs, n, nchunks)
-        self._wall_chunks = chunk_bounds(pl.wall_pairs, pl.nwall, n, nchunks, by_first=True)
+    def _set_chunks(self, rebalance: bool = False):
+        """The force loop's chunks. Their particle rows are balanced by listed work
+        (``forces.chunk_rows``) at a fresh start, after a sort or a removal (``rebalance``,
+        each right after a fresh build), or if the state holds none for this thread count;
+        plain rebuilds keep them, so the order in which forces are summed does not depend on
+        when the list was rebuilt."""
+        s = self.state
+        pl, n, nchunks = s.pairs, s.particles.n, self._fbuf.shape[0]
+        rows = s.chunk_rows
+        if rebalance or rows is None or rows.shape != (nchunks + 1,) or rows[-1] != n:
+            rows = chunk_rows(pl.pairs, pl.npairs, pl.wall_pairs, pl.nwall, n, nchunks)
+            s.chunk_rows = rows
+        if self._rows is not None and not np.array_equal(rows, self._rows):
+            self._drop_preload()  # its m g sits in the rows' old owner chunks
+        self._rows = rows
+        self._chunks = chunk_bounds(pl.pairs, pl.npairs, rows)
+        self._wall_chunks = chunk_bounds(pl.wall_pairs, pl.nwall, rows, by_first=True)
         # The rows each chunk's buffer can be non-zero on, for the sum pass; body forces
         # (added to the first buffer on every row) extend the first chunk's to all rows.
-        self._reach = chunk_reach(pl.pairs, self._chunks, n)
+        self._reach = chunk_reach(pl.pairs, self._chunks, rows)
         self._reach_body = self._reach.copy()
         self._reach_body[0] = n
 
-    def _rebuild(self, old_ids=None):
+    def _rebuild(self, old_ids=None, rebalance: bool = False):
         p, w = self.state.particles, self.system.walls
         health.check_finite(self)  # a NaN must not reach the cell binning
         self.state.pairs.build(p.x, p.radius, p.type, p.id, self.system.tables.gap_range,
                                self._lo, self._box_len, w.points_at(self.state.time), w.normal,
                                w.type, old_ids=old_ids)
-        self._set_chunks()
+        self._set_chunks(rebalance)
 
     def rebuild_neighbors(self):
         """Rebuild the pair list now (history is carried over), sorting the rows first if a
@@ -285,8 +306,8 @@ class Simulation:
         g = self._no_body if self._preloaded is None else self._padded_g(self._preloaded)
         summing = add_chunks_and_kick_parallel if st.threads > 1 else add_chunks_and_kick
         reach = self._reach_body if providers else self._reach
-        summing(self._fbuf, self._tbuf, reach, p.force, p.torque, p.v, p.omega, p.mass,
-                p.inertia, kick, g)
+        summing(self._fbuf, self._tbuf, self._rows, reach, p.force, p.torque, p.v, p.omega,
+                p.mass, p.inertia, kick, g)
         if self._diag is not None:  # (without, they stay NaN: _alloc)
             d = self._diag.sum(axis=0)
             for k, name in enumerate(DIAG_NAMES):
@@ -358,14 +379,14 @@ class Simulation:
         cutoff = list_cutoff(p.radius, self.system.tables.gap_range, s.pairs.skin)
         order = cell_order(p.x, cutoff, self._lo, self._box_len)
         if np.array_equal(order, np.arange(p.n)):
-            self._rebuild()  # already sorted
+            self._rebuild(rebalance=True)  # already sorted
             return
         old_ids = p.id.copy()
         self._drop_preload()
         p.permute(order)
         for arr in (s.pairs.x_ref, self._v_pred, self._w_pred):
             arr[...] = arr[order]
-        self._rebuild(old_ids=old_ids)
+        self._rebuild(old_ids=old_ids, rebalance=True)
 
     def remove_particles(self, remove: np.ndarray) -> int:
         """Remove particles where ``remove`` is True; pair history survives by id."""
@@ -378,5 +399,5 @@ class Simulation:
         s.particles = s.particles.take(keep)
         s.pairs.x_ref = s.pairs.x_ref[keep]
         self._alloc()
-        self._rebuild(old_ids=old_ids)
+        self._rebuild(old_ids=old_ids, rebalance=True)
         return int(remove.sum())
