@@ -19,14 +19,19 @@ def pile(seed=3, n=40):
                     gravity=[0, 0, -9.81], walls=walls)
 
 
-def test_forced_rebuilds_leave_trajectory_bitwise_unchanged():
-    a, b = pile(), pile()
-    for k in range(3000):
+def step_with_forced_rebuilds(a, b, steps=3000, every=7):
+    """Step a and b alike, b also rebuilding its lists every ``every`` steps."""
+    for k in range(steps):
         a.step()
         b.step()
-        if k % 7 == 0:
+        if k % every == 0:
             b.rebuild_neighbors()
     assert b.state.pairs.builds > a.state.pairs.builds + 100
+
+
+def test_forced_rebuilds_leave_trajectory_bitwise_unchanged():
+    a, b = pile(), pile()
+    step_with_forced_rebuilds(a, b)
     assert np.count_nonzero(a.state.pairs.hist[:, :3]) > 0  # tangential springs were active
     pa, pb = a.state.particles, b.state.particles
     assert np.array_equal(pa.x, pb.x) and np.array_equal(pa.v, pb.v)

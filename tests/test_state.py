@@ -5,7 +5,7 @@ import pytest
 
 from lubdem.simulation import RunState, Simulation
 from lubdem.testing import floor, kv_spec, make_sim
-from test_history import pile
+from test_history import pile, step_with_forced_rebuilds
 
 
 def pile_on(threads):
@@ -191,12 +191,7 @@ def test_forced_rebuilds_leave_a_two_thread_trajectory_bitwise_unchanged():
         sim.system.sort_interval = 0
     rows = a.state.chunk_rows.copy()
     assert not np.array_equal(rows, [0, 20, 40])  # balanced by work, not by row count
-    for k in range(3000):
-        a.step()
-        b.step()
-        if k % 7 == 0:
-            b.rebuild_neighbors()
-    assert b.state.pairs.builds > a.state.pairs.builds + 100
+    step_with_forced_rebuilds(a, b)
     assert np.array_equal(b.state.chunk_rows, rows)
     for key in ("x", "v", "omega"):
         assert np.array_equal(getattr(a.state.particles, key), getattr(b.state.particles, key))
