@@ -243,6 +243,14 @@ def write_history(hist, k, s, j_film):
 
 
 @njit(cache=True, inline="always")
+def entry_types(entries, k, first_types, second_types):
+    """(type of the first body, type of the second) of list entry k: for a pair both from
+    the particle types, for a wall candidate the particle's and the wall's."""
+    return (np.uintp(first_types[np.uintp(entries[k, 0])]),
+            np.uintp(second_types[np.uintp(entries[k, 1])]))
+
+
+@njit(cache=True, inline="always")
 def add_to_row(buf, i, ax, ay, az):
     buf[i, 0] += ax
     buf[i, 1] += ay
@@ -256,7 +264,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     """Accumulate contact forces into fbuf/tbuf (nchunks, n, 3) and diagnostics (nchunks, 4).
 
     The buffers must hold zeros, or forces to add to, on entry: ``add_chunks_and_kick``
-    leaves them zeroed after summing them (the first one's force holding the next m g).
+    leaves them zeroed after summing them (each row's owner chunk holding its next m g).
 
     With ``diag=None`` Numba prunes the energy bookkeeping at compile time, and the laws'
     energy outputs are never computed (about 10 % of a step in a dense bed).
@@ -295,8 +303,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
         for k0 in range(chunk_start[c], chunk_start[c + 1], BLOCK):
             m = min(BLOCK, chunk_start[c + 1] - k0)
             uniform = True  # all of the first pair's type: the law's common path applies
-            t0i = np.uintp(ptype[np.uintp(pairs[np.uintp(k0), 0])])
-            t0j = np.uintp(ptype[np.uintp(pairs[np.uintp(k0), 1])])
+            t0i, t0j = entry_types(pairs, np.uintp(k0), ptype, ptype)
             for b in range(m):
                 # Unsigned rows: a signed index costs a negative-index wrap (shift, mask, add)
                 # on every array access.
@@ -356,8 +363,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 if S[_OK * BLOCK + b] != 0.0:
                     res = stored_result(S, b)
                 else:
-                    ti = np.uintp(ptype[i])
-                    tj = np.uintp(ptype[j])
+                    ti, tj = entry_types(pairs, k, ptype, ptype)
                     res = block_full_law(S, b, model[ti, tj], dt,
                                          param_row(params, ti * ntypes + tj),
                                          block_history(S, b) + (hist[k, FILM_SLOT],))
@@ -385,8 +391,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
         for k0 in range(wall_chunk_start[c], wall_chunk_start[c + 1], BLOCK):
             m = min(BLOCK, wall_chunk_start[c + 1] - k0)
             uniform = True
-            t0i = np.uintp(ptype[np.uintp(wall_pairs[np.uintp(k0), 0])])
-            t0w = np.uintp(wall_type[np.uintp(wall_pairs[np.uintp(k0), 1])])
+            t0i, t0w = entry_types(wall_pairs, np.uintp(k0), ptype, wall_type)
             for b in range(m):
                 kw = np.uintp(k0 + b)
                 i = np.uintp(wall_pairs[kw, 0])
@@ -431,8 +436,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 if S[_OK * BLOCK + b] != 0.0:
                     res = stored_result(S, b)
                 else:
-                    ti = np.uintp(ptype[i])
-                    tw = np.uintp(wall_type[np.uintp(wall_pairs[kw, 1])])
+                    ti, tw = entry_types(wall_pairs, kw, ptype, wall_type)
                     res = block_full_wall_law(S, b, model[ti, tw], dt,
                                               param_row(params, ti * ntypes + tw),
                                               block_history(S, b) + (wall_hist[kw, FILM_SLOT],))
