@@ -91,12 +91,11 @@ def test_parallel_integration_passes_equal_the_serial_ones_bitwise():
     for parallel in (False, True):
         x, v, w, f, t, m, inertia = (a.copy() for a in args)
         fbuf, tbuf = (b.copy() for b in buffers)
-        vp, wp = np.empty((n, 3)), np.empty((n, 3))
-        common = (x, v, w, f, t, m, inertia, 1e-3, np.zeros(3), box, args[0], vp, wp)
+        common = (x, v, w, f, t, m, inertia, 1e-3, np.zeros(3), box, args[0])
         d2 = advance_parallel(*common, 2) if parallel else advance(*common)
         kick = add_chunks_and_kick_parallel if parallel else add_chunks_and_kick
         kick(fbuf, tbuf, rows, reach, f, t, v, w, m, inertia, 5e-4, np.array([0.0, 0.0, -9.81]))
-        runs.append((d2, x, v, w, vp, wp, f, t, fbuf, tbuf))
+        runs.append((d2, x, v, w, f, t, fbuf, tbuf))
     for a, b in zip(*runs):
         assert np.array_equal(a, b)
 
@@ -122,13 +121,15 @@ def test_the_sum_pass_reads_each_buffer_only_where_its_chunk_can_reach(parallel)
     mass, inertia = 1.0 + rng.random(n), 1.0 + rng.random(n)
     v, omega = rng.random((n, 3)), rng.random((n, 3))
     v0, omega0 = v.copy(), omega.copy()
-    force, torque = np.empty((n, 3)), np.empty((n, 3))
+    # The last evaluation's force and torque: v and omega hold the predictor made with them.
+    force, torque = rng.random((n, 3)), rng.random((n, 3))
+    old_f, old_t = force.copy(), torque.copy()
     g, h = np.array([0.0, 0.0, -9.81]), 5e-4
     kick = add_chunks_and_kick_parallel if parallel else add_chunks_and_kick
     kick(fbuf, tbuf, rows, reach, force, torque, v, omega, mass, inertia, h, g)
     assert np.array_equal(force, want_f) and np.array_equal(torque, want_t)
-    np.testing.assert_array_equal(v, v0 + (h / mass)[:, None] * want_f)
-    np.testing.assert_array_equal(omega, omega0 + (h / inertia)[:, None] * want_t)
+    np.testing.assert_array_equal(v, v0 + (h / mass)[:, None] * (want_f - old_f))
+    np.testing.assert_array_equal(omega, omega0 + (h / inertia)[:, None] * (want_t - old_t))
     owner = np.searchsorted(rows, np.arange(n), side="right") - 1
     for c in range(3):
         mine = owner == c

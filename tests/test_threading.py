@@ -13,8 +13,7 @@ import lubdem
 from lubdem.integrate import advance_parallel
 n = 8
 a = [np.zeros((n, 3)) for _ in range(5)]
-advance_parallel(*a, np.ones(n), np.ones(n), 1e-3, np.zeros(3), np.zeros(3), a[0].copy(),
-                 np.empty((n, 3)), np.empty((n, 3)), 2)
+advance_parallel(*a, np.ones(n), np.ones(n), 1e-3, np.zeros(3), np.zeros(3), a[0].copy(), 2)
 print(json.dumps({"priority": numba.config.THREADING_LAYER_PRIORITY,
                   "layer": numba.threading_layer()}))
 """

@@ -18,9 +18,13 @@ What it measures
     * lubdem on two threads, against a compute-bound two-thread test of the machine itself (a
       Numba parallel loop of pure arithmetic, two equal halves on one and on two threads,
       alternately, best of 7), run just before each two-thread case: how much of the
-      machine's own two-thread speed-up lubdem gets, as the ratio of the speed-ups and as
-      (lubdem's - 1) / (the machine's - 1). A memory-bound two-thread test (a triad over
-      3 x 32 MB arrays) is printed for context. Both with each Numba threading layer of
+      machine's own two-thread speed-up lubdem gets, as (lubdem's - 1) / (the machine's - 1).
+      lubdem's speed-up is measured the way the machine's is: a one-thread and a two-thread
+      simulation of the same bed in one process, timed in alternating blocks (the one-thread
+      case's block length), best of 7 each, so that a burst of noise from the other guests
+      of the host hits both. The speed-up between the separate one- and two-thread cases
+      (each in its own process, minutes apart) is printed too. A memory-bound two-thread
+      test (a triad over 3 x 32 MB arrays) is printed for context. Both with each Numba threading layer of
       ``--threading-layer`` (omp, tbb: Numba takes TBB by default once libtbb is installed,
       which the liggghts package does; everything else runs with the first, omp);
     * lubdem with ``lubrication_rough`` (the same solid contact with a 0.1 mm lubrication
@@ -154,6 +158,8 @@ LUBRICATED = {"lubrication_rough_film_only": "lubrication_film_only",
               "lubrication_rough": "lubrication"}
 SCALING_PNG = HERE / "scaling.png"
 MARKER, ACK = "timed_done", "ack"
+#: Alternating one-/two-thread rounds of lubdem's speed-up test, as in the machine test.
+SPEEDUP_ROUNDS = 7
 #: Numba threading layers for the two-thread cases; the first is used for everything else.
 THREADING_LAYERS = ["omp", "tbb"]
 
@@ -403,6 +409,15 @@ def fail(what: str, log: Path) -> None:
 
 
 # -- lubdem side -------------------------------------------------------------------------------
+def relax_bed(sim, steps: int) -> None:
+    """The damped relaxation of dem_throughput.run_case: velocities scaled after each step."""
+    p = sim.state.particles
+    for _ in range(steps):
+        sim.step()
+        p.v *= 1.0 - bench.RELAX_DAMPING
+        p.omega *= 1.0 - bench.RELAX_DAMPING
+
+
 def lubdem_case(n: int, threads: int, model: str, steps: int, blocks: int, warmup: int,
                 relax: int, out: Path | None) -> dict:
     """One timed lubdem case (run in its own process by ``spawn_lubdem``)."""
@@ -411,10 +426,7 @@ def lubdem_case(n: int, threads: int, model: str, steps: int, blocks: int, warmu
     t_build = time.perf_counter() - t0
     p = sim.state.particles
     t0 = time.perf_counter()
-    for _ in range(relax):  # the same damped relaxation as dem_throughput.run_case
-        sim.step()
-        p.v *= 1.0 - bench.RELAX_DAMPING
-        p.omega *= 1.0 - bench.RELAX_DAMPING
+    relax_bed(sim, relax)
     t_relax = time.perf_counter() - t0
     sim.run_steps(warmup)
     builds0 = sim.state.pairs.builds
@@ -646,6 +658,35 @@ def machine_test() -> dict:
             "threading_layer": numba.threading_layer()}
 
 
+def speedup_case(n: int, steps: int, blocks: int, warmup: int, relax: int,
+                 rounds: int = SPEEDUP_ROUNDS) -> dict:
+    """lubdem's two-thread speed-up measured as the machine's is: a one-thread and a
+    two-thread simulation of the same bed in this process, timed in alternating blocks of
+    the one-thread case's block length, ``rounds`` of each; best and median block times."""
+    import numba
+
+    sims = {}
+    for t in (1, 2):
+        numba.set_num_threads(t)
+        sims[t], _ = bench.make_simulation(n, t, "kelvin_voigt", LATTICE)
+        relax_bed(sims[t], relax)
+        sims[t].run_steps(warmup)
+    per_block = max(1, steps // blocks)
+    times = {1: [], 2: []}
+    for _ in range(rounds):  # alternately, so a burst of noise hits both
+        for t, sim in sims.items():
+            numba.set_num_threads(t)
+            t0 = time.perf_counter()
+            sim.run_steps(per_block)
+            times[t].append(time.perf_counter() - t0)
+    best = {t: min(v) for t, v in times.items()}
+    med = {t: statistics.median(v) for t, v in times.items()}
+    return {"n": n, "block_steps": per_block, "rounds": rounds,
+            "speedup": best[1] / best[2], "speedup_median": med[1] / med[2],
+            "particle_steps_per_s": {t: n * per_block / best[t] for t in best},
+            "threading_layer": numba.threading_layer()}
+
+
 def spawn_self(flag: list[str], work: Path, threads: int = 2, layer: str | None = None) -> dict:
     cmd = [sys.executable, str(Path(__file__).resolve()), *flag]
     out = subprocess.run(cmd, env=child_env(threads, layer), capture_output=True, text=True,
@@ -663,11 +704,7 @@ def profile_case(n: int, steps: int, relax: int, threads: int = 1) -> dict:
     import lubdem.simulation as simmod
 
     sim, _ = bench.make_simulation(n, threads, "kelvin_voigt", LATTICE)
-    p = sim.state.particles
-    for _ in range(relax):
-        sim.step()
-        p.v *= 1.0 - bench.RELAX_DAMPING
-        p.omega *= 1.0 - bench.RELAX_DAMPING
+    relax_bed(sim, relax)
     sim.run_steps(20)
     acc: dict[str, float] = {}
 
@@ -744,10 +781,14 @@ def compare(args) -> None:
         kv1 = spawn_lubdem(n, 1, "kelvin_voigt", args, work)
         lig = {m: spawn_liggghts(n, dt, m, args, work) for m in models}
         # The machine's own two-thread speed-up, measured next to each two-thread case.
-        machines, kv2 = {}, {}
+        machines, kv2, alternating = {}, {}, {}
         for lay in layers:
             machines[lay] = spawn_self(["--machine-test"], work, layer=lay)
             kv2[lay] = spawn_lubdem(n, 2, "kelvin_voigt", args, work, layer=lay)
+            alternating[lay] = spawn_self(
+                ["--speedup-case", str(n), "--steps", str(steps_for(n, args)), "--blocks",
+                 str(args.blocks), "--warmup", str(args.warmup), "--relax", str(args.relax)],
+                work, layer=lay)
             machine_runs.append((n, lay, machines[lay]))
         lub = ({} if args.no_lubrication else
                {model: spawn_lubdem(n, 1, model, args, work) for model in LUBRICATED})
@@ -778,14 +819,22 @@ def compare(args) -> None:
                                                                                 r["state"]),
                      **({"parts_s": r["parts_s"]} if "parts_s" in r else {})}
                      for name, r in codes.items()}}
+        def of_machine(speedup, machine):
+            # undefined where the machine gave no speed-up (the other core busy)
+            return (speedup - 1) / (machine - 1) if machine > 1.05 else None
+
         extra["two_threads"] = {lay: {
             "lubdem_particle_steps_per_s": r["particle_steps_per_s"],
-            "lubdem_speedup": r["particle_steps_per_s"] / kv1["particle_steps_per_s"],
+            "lubdem_speedup": alternating[lay]["speedup"],
+            "lubdem_speedup_median": alternating[lay]["speedup_median"],
             "machine_arithmetic_speedup": machines[lay]["arithmetic_speedup"],
-            # undefined where the machine gave no speed-up (the other core busy)
-            "fraction_of_machine": ((r["particle_steps_per_s"] / kv1["particle_steps_per_s"]
-                                     - 1) / (machines[lay]["arithmetic_speedup"] - 1)
-                                    if machines[lay]["arithmetic_speedup"] > 1.05 else None),
+            "fraction_of_machine": of_machine(alternating[lay]["speedup"],
+                                              machines[lay]["arithmetic_speedup"]),
+            "lubdem_speedup_separate_runs": (r["particle_steps_per_s"]
+                                             / kv1["particle_steps_per_s"]),
+            "fraction_of_machine_separate_runs": of_machine(
+                r["particle_steps_per_s"] / kv1["particle_steps_per_s"],
+                machines[lay]["arithmetic_speedup"]),
             "spread": r["spread"],
             "bytes_per_particle": bpp(r, base["lubdem"])} for lay, r in kv2.items()}
         for model, r in lub.items():
@@ -839,19 +888,27 @@ def compare(args) -> None:
                     tot = sum(c["parts_s"].values())
                     print(f"{'':>8} {name} time by section: " + ", ".join(
                         f"{k} {100 * v / tot:.0f}%" for k, v in c["parts_s"].items() if v))
+        def pct(f):
+            return "         -" if f is None else f"{100 * f:>9.0f}%"
+
         print(f"\n{'n':>8} {'layer':>5} {'1 thr':>10} {'2 thr':>10} {'spread':>6} "
-              f"{'speed-up':>8} {'machine':>7} {'ratio':>6} {'of machine':>10}")
+              f"{'separate':>8} {'of machine':>10} {'speed-up':>8} {'median':>6} "
+              f"{'machine':>7} {'of machine':>10}")
         for e, r in zip(extras, rows):
             for lay, t in e["two_threads"].items():
                 print(f"{e['n']:>8} {lay:>5} {r['lubdem_particle_steps_per_s']:>10.3e} "
                       f"{t['lubdem_particle_steps_per_s']:>10.3e} {100 * t['spread']:>5.0f}% "
-                      f"{t['lubdem_speedup']:>8.2f} {t['machine_arithmetic_speedup']:>7.2f} "
-                      f"{t['lubdem_speedup'] / t['machine_arithmetic_speedup']:>6.2f} "
-                      + ("         -" if t["fraction_of_machine"] is None else
-                         f"{100 * t['fraction_of_machine']:>9.0f}%"))
-        print("# two threads, Kelvin-Voigt, per Numba threading layer; machine: the pure "
-              "arithmetic test's speed-up; ratio: lubdem's speed-up / the machine's; of "
-              "machine: (lubdem speed-up - 1) / (machine speed-up - 1)")
+                      f"{t['lubdem_speedup_separate_runs']:>8.2f} "
+                      f"{pct(t['fraction_of_machine_separate_runs'])} "
+                      f"{t['lubdem_speedup']:>8.2f} {t['lubdem_speedup_median']:>6.2f} "
+                      f"{t['machine_arithmetic_speedup']:>7.2f} "
+                      f"{pct(t['fraction_of_machine'])}")
+        print(f"# two threads, Kelvin-Voigt, per Numba threading layer. 1 thr, 2 thr, spread, "
+              f"separate: the one- and two-thread cases, each in its own process, and the "
+              f"speed-up between them; speed-up: best of {SPEEDUP_ROUNDS} alternating one- and "
+              f"two-thread blocks in one process (median: of the medians), measured as the "
+              f"machine's is; machine: the pure arithmetic test's speed-up; of machine: "
+              f"(lubdem speed-up - 1) / (machine speed-up - 1), of the column left of it")
         if not args.no_lubrication:
             print(f"\n{'n':>8} {'Kelvin-Voigt':>12} {'film only':>12} {'spread':>6} "
                   f"{'lub/KV':>6} {'in water':>12} {'spread':>6} {'lub/KV':>6}")
@@ -968,6 +1025,7 @@ def main(argv=None) -> None:
     ap.add_argument("--out", type=Path, help=argparse.SUPPRESS)
     ap.add_argument("--lubdem-collisions", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--machine-test", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--speedup-case", type=int, metavar="N", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
 
     if args.lubdem_case:
@@ -978,6 +1036,9 @@ def main(argv=None) -> None:
         print(json.dumps(lubdem_collisions()))
     elif args.machine_test:
         print(json.dumps(machine_test()))
+    elif args.speedup_case:
+        print(json.dumps(speedup_case(args.speedup_case, args.steps, args.blocks, args.warmup,
+                                      args.relax)))
     elif args.profile:
         r = profile_case(args.profile_n, 50, args.relax, args.profile_threads)
         print(f"# lubdem step at N = {r['n']}, {r['threads']} thread(s), Kelvin-Voigt, "

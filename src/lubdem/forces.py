@@ -528,45 +528,51 @@ def sum_and_kick_range(start, stop, first, own, fbuf, tbuf, force, torque, v, om
         fx = take_chunk_sum(fbuf, i, 0, first, own, m * g[0])
         fy = take_chunk_sum(fbuf, i, 1, first, own, m * g[1])
         fz = take_chunk_sum(fbuf, i, 2, first, own, m * g[2])
-        force[i, zc] = fz
-        force[i, 1] = fy
-        force[i, 0] = fx
         tx = take_chunk_sum(tbuf, i, 0, first, own, 0.0)
         ty = take_chunk_sum(tbuf, i, 1, first, own, 0.0)
         tz = take_chunk_sum(tbuf, i, 2, first, own, 0.0)
-        torque[i, 0] = tx
-        torque[i, 1] = ty
-        torque[i, 2] = tz
-        if h != 0.0:
+        if h != 0.0:  # v holds the predictor v_half + h a_n, force and torque still a_n's
             im = h / m
-            vz = v[i, zc] + im * fz
-            vy = v[i, 1] + im * fy
-            v[i, 0] += im * fx
+            vz = v[i, zc] + im * (fz - force[i, zc])
+            vy = v[i, 1] + im * (fy - force[i, 1])
+            v[i, 0] += im * (fx - force[i, 0])
             v[i, zc] = vz
             v[i, 1] = vy
             ii = h / inertia[i]
-            omega[i, 0] += ii * tx
-            omega[i, 1] += ii * ty
-            omega[i, 2] += ii * tz
+            omega[i, 0] += ii * (tx - torque[i, 0])
+            omega[i, 1] += ii * (ty - torque[i, 1])
+            omega[i, 2] += ii * (tz - torque[i, 2])
+        force[i, zc] = fz
+        force[i, 1] = fy
+        force[i, 0] = fx
+        torque[i, 0] = tx
+        torque[i, 1] = ty
+        torque[i, 2] = tz
 
 
 @njit(cache=True)
-def sum_chunk_rows(c, row_edges, reach, fbuf, tbuf, force, torque, v, omega, mass, inertia, h,
-                   g):
-    """``add_chunks_and_kick`` for chunk c's own particle rows. An earlier chunk b touches
-    rows below reach[b] only, so the rows split into runs by the first chunk that can hold a
-    force there: buffers that are zero on a row are not read (adding +0 changes no sum)."""
-    lo, hi = row_edges[c], row_edges[c + 1]
-    start, top = lo, 0
-    for b in range(c):  # rows start..end-1 are touched by chunk b, and by none before it
-        top = max(top, reach[b])
-        end = min(hi, top)
-        if end > start:
-            sum_and_kick_range(start, end, b, c, fbuf, tbuf, force, torque, v, omega, mass,
-                               inertia, h, g)
-            start = end
-    sum_and_kick_range(start, hi, c, c, fbuf, tbuf, force, torque, v, omega, mass, inertia, h,
-                       g)
+def sum_rows(lo, hi, row_edges, reach, fbuf, tbuf, force, torque, v, omega, mass, inertia, h,
+             g):
+    """``add_chunks_and_kick`` for the particle rows lo..hi-1, whichever chunks own them.
+    Chunk c's rows (row_edges[c]..row_edges[c + 1] - 1) are summed over the buffers of
+    chunks b..c, b the first whose pairs can reach the row: an earlier chunk b touches rows
+    below reach[b] only, and buffers that are zero on a row are not read (adding +0 changes
+    no sum). Any split of the rows gives the same numbers."""
+    for c in range(fbuf.shape[0]):
+        start = max(lo, row_edges[c])
+        stop = min(hi, row_edges[c + 1])
+        if stop <= start:
+            continue
+        top = 0
+        for b in range(c):  # rows start..end-1 are touched by chunk b, and by none before it
+            top = max(top, reach[b])
+            end = min(stop, top)
+            if end > start:
+                sum_and_kick_range(start, end, b, c, fbuf, tbuf, force, torque, v, omega,
+                                   mass, inertia, h, g)
+                start = end
+        sum_and_kick_range(start, stop, c, c, fbuf, tbuf, force, torque, v, omega, mass,
+                           inertia, h, g)
 
 
 @njit(cache=True)
@@ -578,20 +584,23 @@ def add_chunks_and_kick(fbuf, tbuf, row_edges, reach, force, torque, v, omega, m
     acceleration g (3,) [m/s^2] (zeros: none), the body force that evaluation would add
     first (``Simulation`` skips its gravity provider then). reach (nchunks,): chunk c's
     buffer is zero on rows >= reach[c] (``chunk_reach``; n: anywhere). If h != 0, the
-    closing half kick v += h F/m, omega += h T/I in the same pass."""
-    for c in range(fbuf.shape[0]):
-        sum_chunk_rows(c, row_edges, reach, fbuf, tbuf, force, torque, v, omega, mass,
-                       inertia, h, g)
+    closing half kick in the same pass, from the predictor that ``integrate.advance`` left
+    in v and omega: v += h (F - F_old)/m, omega += h (T - T_old)/I, with F_old and T_old
+    the force and torque arrays on entry."""
+    sum_rows(0, force.shape[0], row_edges, reach, fbuf, tbuf, force, torque, v, omega, mass,
+             inertia, h, g)
 
 
 @njit(cache=True, parallel=True)
 def add_chunks_and_kick_parallel(fbuf, tbuf, row_edges, reach, force, torque, v, omega, mass,
                                  inertia, h, g):
-    """``add_chunks_and_kick`` on threads, one chunk's particle rows each: the same numbers
-    (each particle independent, chunk order kept)."""
-    for c in prange(fbuf.shape[0]):
-        sum_chunk_rows(c, row_edges, reach, fbuf, tbuf, force, torque, v, omega, mass,
-                       inertia, h, g)
+    """``add_chunks_and_kick`` on threads, one equal range of rows each (not the chunks'
+    rows, which hold equal contact work rather than equal rows): the same numbers (each
+    particle independent, chunk order kept)."""
+    n, nparts = force.shape[0], fbuf.shape[0]
+    for k in prange(nparts):
+        sum_rows(k * n // nparts, (k + 1) * n // nparts, row_edges, reach, fbuf, tbuf, force,
+                 torque, v, omega, mass, inertia, h, g)
 
 
 #: A chunk's work per list entry and per particle row, in the ratio of their costs: the

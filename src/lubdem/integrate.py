@@ -7,10 +7,14 @@ One step of size dt, with F(x, v) possibly velocity dependent (dashpots, drag, l
     v_pred = v_half + dt/2 a_n                   (= v_n + dt a_n, predictor for F(v))
     a_{n+1} = F(x_{n+1}, v_pred) / m
     v_{n+1} = v_half + dt/2 a_{n+1}              (kick)
+            = v_pred + dt/2 (a_{n+1} - a_n)
 
 and the same for angular velocity with torque / I (spheres: no orientation is needed for the
-dynamics). ``advance`` does the first three lines in one pass; the closing kick is fused with
-the summation of the force buffers (``forces.add_chunks_and_kick``). Without velocity-dependent forces this is the symplectic velocity Verlet scheme; the
+dynamics). ``advance`` does the first three lines in one pass and leaves the predictor in the
+velocity arrays themselves (no second pair of arrays: less memory, and a third less traffic
+in this pass); the closing kick, in its second form, is fused with the summation of the
+force buffers (``forces.add_chunks_and_kick``), which still holds a_n in the force array.
+Without velocity-dependent forces this is the symplectic velocity Verlet scheme; the
 predictor makes velocity-dependent forces second-order accurate, instead of the first-order
 lag of evaluating them with v_half.
 """
@@ -25,7 +29,7 @@ from numba import njit, prange
 
 @njit(cache=True, inline="always")
 def kick_drift(x, v, f, im, dt, lo, length, x_ref):
-    """One coordinate of ``advance``: (v_half, v_pred, x_new, x_new - x_ref) for position x,
+    """One coordinate of ``advance``: (v_pred, x_new, x_new - x_ref) for position x,
     velocity v, force f, im = dt / (2 m), origin lo and period length (0: not periodic)."""
     dv = im * f
     vh = v + dv
@@ -35,12 +39,12 @@ def kick_drift(x, v, f, im, dt, lo, length, x_ref):
     dx = xa - x_ref
     if length > 0.0:
         dx -= length * np.rint(dx / length)
-    return vh, vh + dv, xa, dx
+    return vh + dv, xa, dx
 
 
 @njit(cache=True)
 def advance_range(start, stop, x, v, omega, force, torque, mass, inertia, dt, lo, box_len,
-                  x_ref, v_pred, omega_pred):
+                  x_ref):
     """``advance`` for the particle rows start..stop-1; returns their largest squared
     displacement since ``x_ref`` [m^2]."""
     # The three axes written out (a loop over a run-time dim costs a quarter of the pass):
@@ -55,18 +59,15 @@ def advance_range(start, stop, x, v, omega, force, torque, mass, inertia, dt, lo
     best = 0.0
     for i in range(np.uintp(start), np.uintp(stop)):  # unsigned: no negative-index wrap
         im = half / mass[i]
-        vx, px, xx, dx = kick_drift(x[i, 0], v[i, 0], force[i, 0], im, dt, lo[0], box_len[0],
-                                    x_ref[i, 0])
-        vy, py, xy, dy = kick_drift(x[i, 1], v[i, 1], force[i, 1], im, dt, lo[1], box_len[1],
-                                    x_ref[i, 1])
-        vz, pz, xz, dz = kick_drift(x[i, zc], v[i, zc], force[i, zc], im, dt, lz, len_z,
-                                    x_ref[i, zc])
-        v[i, zc] = vz
-        v[i, 1] = vy
-        v[i, 0] = vx
-        v_pred[i, zc] = pz
-        v_pred[i, 1] = py
-        v_pred[i, 0] = px
+        px, xx, dx = kick_drift(x[i, 0], v[i, 0], force[i, 0], im, dt, lo[0], box_len[0],
+                                x_ref[i, 0])
+        py, xy, dy = kick_drift(x[i, 1], v[i, 1], force[i, 1], im, dt, lo[1], box_len[1],
+                                x_ref[i, 1])
+        pz, xz, dz = kick_drift(x[i, zc], v[i, zc], force[i, zc], im, dt, lz, len_z,
+                                x_ref[i, zc])
+        v[i, zc] = pz
+        v[i, 1] = py
+        v[i, 0] = px
         x[i, zc] = xz
         x[i, 1] = xy
         x[i, 0] = xx
@@ -76,35 +77,38 @@ def advance_range(start, stop, x, v, omega, force, torque, mass, inertia, dt, lo
         ii = half / inertia[i]
         for a in range(3):
             dw = ii * torque[i, a]
-            wh = omega[i, a] + dw
-            omega[i, a] = wh
-            omega_pred[i, a] = wh + dw
+            omega[i, a] = (omega[i, a] + dw) + dw
     return best
 
 
 @njit(cache=True)
-def advance(x, v, omega, force, torque, mass, inertia, dt, lo, box_len, x_ref, v_pred,
-            omega_pred):
-    """First half of a step in one pass: kick by dt/2, drift by dt (periodic wrap), and the
-    predicted v_{n+1} = v_half + dt/2 a_n into v_pred/omega_pred. Returns the largest squared
-    displacement since ``x_ref`` [m^2] (minimum image), for the neighbour-list check."""
+def advance(x, v, omega, force, torque, mass, inertia, dt, lo, box_len, x_ref):
+    """First half of a step in one pass: kick by dt/2, drift by dt (periodic wrap), and a
+    second kick by dt/2 that leaves the predictor v_pred = v_n + dt a_n in v and omega.
+    Returns the largest squared displacement since ``x_ref`` [m^2] (minimum image), for the
+    neighbour-list check."""
     return advance_range(0, x.shape[0], x, v, omega, force, torque, mass, inertia, dt, lo,
-                         box_len, x_ref, v_pred, omega_pred)
+                         box_len, x_ref)
 
 
 @njit(cache=True, parallel=True)
-def advance_parallel(x, v, omega, force, torque, mass, inertia, dt, lo, box_len, x_ref, v_pred,
-                     omega_pred, nchunks):
-    """``advance`` on threads, the particles split into ``nchunks`` ranges: the same numbers,
-    as each particle's update is independent. One call per range, not per particle: a
-    per-particle helper taking the arrays made the loop ten times slower."""
+def advance_parallel(x, v, omega, force, torque, mass, inertia, dt, lo, box_len, x_ref,
+                     nchunks):
+    """``advance`` on threads, the particles split into ``nchunks`` equal ranges of rows (the
+    work is the same for every row): the same numbers, as each particle's update is
+    independent. One call per range, not per particle: a per-particle helper taking the
+    arrays made the loop ten times slower."""
     n = x.shape[0]
-    bests = np.zeros(nchunks)
+    # np.empty and a plain loop for the maximum: np.zeros and .max() would each become a
+    # parallel region of their own (a thread fork and join each, 1-3 us on two threads).
+    bests = np.empty(nchunks)
     for c in prange(nchunks):
         bests[c] = advance_range(c * n // nchunks, (c + 1) * n // nchunks, x, v, omega, force,
-                                 torque, mass, inertia, dt, lo, box_len, x_ref, v_pred,
-                                 omega_pred)
-    return bests.max()
+                                 torque, mass, inertia, dt, lo, box_len, x_ref)
+    best = 0.0
+    for c in range(nchunks):
+        best = max(best, bests[c])
+    return best
 
 
 @njit(cache=True)

@@ -194,8 +194,6 @@ class Simulation:
         self.diagnostics = dict.fromkeys(DIAG_NAMES, 0.0)
         self._box_len = system.domain.lengths()
         self._lo = system.domain.lo_array()
-        self._v_pred = np.empty(0)
-        self._w_pred = np.empty(0)
         numba.set_num_threads(max(1, min(system.threads, numba.config.NUMBA_NUM_THREADS)))
         self._rows = None  # the chunks' particle row edges (_set_chunks)
         self._alloc()
@@ -215,18 +213,10 @@ class Simulation:
         if self._diag is None:  # the diagnostics read NaN, as the energy terms then do
             self.diagnostics = dict.fromkeys(DIAG_NAMES, math.nan)
         self._film_booking = self.system.track_energy and self.system.has_film
-        self._v_pred = np.empty_like(p.v)
-        self._w_pred = np.empty_like(p.omega)
         # The gravity provider whose m g the buffers hold (compute_forces), if any.
         self._preloaded = None
-        self._no_body = np.zeros(3)
-
-    @staticmethod
-    def _padded_g(gravity: "Gravity") -> np.ndarray:
-        """gravity.g as a (3,) array, read afresh each step (g may be changed in place)."""
-        g3 = np.zeros(3)
-        g3[: gravity.g.shape[0]] = gravity.g
-        return g3
+        self._g3 = np.zeros(3)  # its g, padded to 3 components (zeros: none)
+        self._params = self.system.tables.flat_params  # a view: edits to the tables show
 
     def _drop_preload(self):
         """Clear the m g the last sum pass left in the buffers (rows or masses moved)."""
@@ -275,14 +265,20 @@ class Simulation:
             self._rebuild()
 
     # -- the step ------------------------------------------------------------------------
-    def compute_forces(self, v, omega, kick: float = 0.0):
+    def compute_forces(self, v, omega, kick: float = 0.0, wall_points=None):
         """Total force and torque at the current positions, given velocities, into the state;
-        then, if ``kick`` [s] is not 0, the closing kick v += kick F/m (and omega) in the
-        same pass."""
+        then, if ``kick`` [s] is not 0, the closing kick in the same pass: the state's v and
+        omega, which must then hold the predictor that ``integrate.advance`` left (and v and
+        omega be those arrays), become v + kick (F - F_old)/m and omega + kick (T - T_old)/I,
+        F_old and T_old being the state's force and torque on entry (velocity Verlet:
+        ``lubdem.integrate``). ``wall_points``: the walls' points at the current time, if at
+        hand."""
         s, st = self.state, self.system
         p = s.particles
         w = st.walls
         pl = s.pairs
+        if wall_points is None:
+            wall_points = w.points_at(s.time)
         # Contacts always see system.dt: free-flight steps have no listed pairs.
         # Body forces go into the first chunk buffer (zero between evaluations, or holding the
         # gravity the last sum left in each row's owner chunk), contacts add to the buffers,
@@ -295,15 +291,18 @@ class Simulation:
         for prov in providers:
             prov.add(p, v, omega, s.time, self._fbuf[0, :, : p.dim], self._tbuf[0])
         contact_forces(p.x, v, omega, p.radius, p.mass, p.type, pl.pairs, self._chunks,
-                       pl.wall_pairs, self._wall_chunks, w.points_at(s.time), w.normal,
-                       w.velocity, w.type, st.tables.model, st.tables.flat_params,
+                       pl.wall_pairs, self._wall_chunks, wall_points, w.normal,
+                       w.velocity, w.type, st.tables.model, self._params,
                        st.tables.gap_range, self._box_len, st.dt, pl.hist, pl.wall_hist,
                        self._fbuf, self._tbuf, self._diag)
         # The sum pass resets the buffers to the next evaluation's m g of a gravity provider
         # listed first: the same numbers as adding it to zeros, without a pass.
         first = st.providers[0] if st.providers else None
         self._preloaded = first if isinstance(first, Gravity) else None
-        g = self._no_body if self._preloaded is None else self._padded_g(self._preloaded)
+        g = self._g3
+        g[:] = 0.0
+        if self._preloaded is not None:  # read afresh each step: g may be changed in place
+            g[: self._preloaded.g.shape[0]] = self._preloaded.g
         summing = add_chunks_and_kick_parallel if st.threads > 1 else add_chunks_and_kick
         reach = self._reach_body if providers else self._reach
         summing(self._fbuf, self._tbuf, self._rows, reach, p.force, p.torque, p.v, p.omega,
@@ -335,18 +334,19 @@ class Simulation:
         half = 0.5 * dt
         if self.system.threads > 1:
             disp2 = advance_parallel(p.x, p.v, p.omega, p.force, p.torque, p.mass, p.inertia,
-                                     dt, self._lo, self._box_len, s.pairs.x_ref, self._v_pred,
-                                     self._w_pred, self.system.threads)
+                                     dt, self._lo, self._box_len, s.pairs.x_ref,
+                                     self.system.threads)
         else:
             disp2 = advance(p.x, p.v, p.omega, p.force, p.torque, p.mass, p.inertia, dt,
-                            self._lo, self._box_len, s.pairs.x_ref, self._v_pred, self._w_pred)
+                            self._lo, self._box_len, s.pairs.x_ref)
         s.time = s.time + dt if self.system.flight_dt else (s.step + 1) * dt
         s.step += 1
         w = self.system.walls
-        if s.pairs.needs_rebuild(disp2, w.points_at(s.time), w.normal,
+        wall_points = w.points_at(s.time)
+        if s.pairs.needs_rebuild(disp2, wall_points, w.normal,
                                  FLIGHT_REBUILD_MARGIN if flight else 1.0):
             self.rebuild_neighbors()
-        self.compute_forces(self._v_pred, self._w_pred, kick=half)
+        self.compute_forces(p.v, p.omega, kick=half, wall_points=wall_points)
         if self._film_booking:
             pl = s.pairs
             self.diagnostics["lubrication_dissipation"] += film_work(
@@ -372,7 +372,7 @@ class Simulation:
         """Reorder particle rows by neighbour cell (spatial locality) and rebuild the lists;
         ids, history and physics are unchanged (only the summation order of forces is).
         Also valid within a step, between ``advance`` and the force evaluation: the
-        predictor velocities follow their rows."""
+        predictor velocities that v then holds follow their rows."""
         s = self.state
         p = s.particles
         s.sort_step = s.step
@@ -384,8 +384,7 @@ class Simulation:
         old_ids = p.id.copy()
         self._drop_preload()
         p.permute(order)
-        for arr in (s.pairs.x_ref, self._v_pred, self._w_pred):
-            arr[...] = arr[order]
+        s.pairs.x_ref[...] = s.pairs.x_ref[order]
         self._rebuild(old_ids=old_ids, rebalance=True)
 
     def remove_particles(self, remove: np.ndarray) -> int:
