@@ -616,10 +616,12 @@ def add_chunks_and_kick_parallel(fbuf, tbuf, row_edges, reach, force, torque, v,
                  torque, v, omega, mass, inertia, h, g)
 
 
-#: A chunk's work per list entry and per particle row, in the ratio of their costs: the
-#: contact loop takes 17-19 ns per pair or wall candidate, the sum pass about 7 ns per row
-#: (N = 1e4 and 1e5, docs/performance.md). Integers, so the running sums are exact.
-ENTRY_WORK, ROW_WORK = 5, 2
+#: A chunk's work per list entry and per particle row. The chunks' rows bound only the
+#: contact loop's work, 17-19 ns per pair or wall candidate (N = 1e4 and 1e5,
+#: docs/performance.md): the per-row passes (``advance_parallel``, the buffer sum) split
+#: the rows equally among the threads instead. A row's small weight splits the rows evenly
+#: where nothing is listed. Integers, so the running sums are exact.
+ENTRY_WORK, ROW_WORK = 16, 1
 
 
 def chunk_rows(pairs: np.ndarray, npairs: int, wall_pairs: np.ndarray, nwall: int, n: int,
