@@ -210,12 +210,14 @@ class Simulation:
         self._fbuf = np.zeros((nchunks, p.n, 3))
         self._tbuf = np.zeros((nchunks, p.n, 3))
         self._diag = np.zeros((nchunks, NDIAG)) if self.system.track_energy else None
-        if self._diag is None:  # the diagnostics read NaN, as the energy terms then do
+        if self._diag is None:  # the diagnostics and the energy terms read NaN
             self.diagnostics = dict.fromkeys(DIAG_NAMES, math.nan)
+            self.state.energy.update(dict.fromkeys(ENERGY_KEYS, math.nan))
         self._film_booking = self.system.track_energy and self.system.has_film
         # The gravity provider whose m g the buffers hold (compute_forces), if any.
         self._preloaded = None
-        self._g3 = np.zeros(3)  # its g, padded to 3 components (zeros: none)
+        self._g3 = np.zeros(3)  # its g, padded to 3 components
+        self._no_body = np.zeros(3)
         self._params = self.system.tables.flat_params  # a view: edits to the tables show
 
     def _drop_preload(self):
@@ -299,10 +301,10 @@ class Simulation:
         # listed first: the same numbers as adding it to zeros, without a pass.
         first = st.providers[0] if st.providers else None
         self._preloaded = first if isinstance(first, Gravity) else None
-        g = self._g3
-        g[:] = 0.0
+        g = self._no_body
         if self._preloaded is not None:  # read afresh each step: g may be changed in place
-            g[: self._preloaded.g.shape[0]] = self._preloaded.g
+            g = self._g3
+            g[: self._preloaded.g.shape[0]] = self._preloaded.g  # (the rest stays 0)
         summing = add_chunks_and_kick_parallel if st.threads > 1 else add_chunks_and_kick
         reach = self._reach_body if providers else self._reach
         summing(self._fbuf, self._tbuf, self._rows, reach, p.force, p.torque, p.v, p.omega,
@@ -327,21 +329,21 @@ class Simulation:
         return float(max(st.dt, min(st.flight_dt, FLIGHT_STEP_SKIN * s.pairs.skin / speed)))
 
     def step(self):
-        s = self.state
-        dt = self.step_size()
-        flight = dt != self.system.dt
+        s, st = self.state, self.system
+        dt = st.dt if st.flight_dt is None else self.step_size()
+        flight = dt != st.dt
         p = s.particles
         half = 0.5 * dt
-        if self.system.threads > 1:
+        if st.threads > 1:
             disp2 = advance_parallel(p.x, p.v, p.omega, p.force, p.torque, p.mass, p.inertia,
                                      dt, self._lo, self._box_len, s.pairs.x_ref,
-                                     self.system.threads)
+                                     st.threads)
         else:
             disp2 = advance(p.x, p.v, p.omega, p.force, p.torque, p.mass, p.inertia, dt,
                             self._lo, self._box_len, s.pairs.x_ref)
-        s.time = s.time + dt if self.system.flight_dt else (s.step + 1) * dt
+        s.time = s.time + dt if st.flight_dt else (s.step + 1) * dt
         s.step += 1
-        w = self.system.walls
+        w = st.walls
         wall_points = w.points_at(s.time)
         if s.pairs.needs_rebuild(disp2, wall_points, w.normal,
                                  FLIGHT_REBUILD_MARGIN if flight else 1.0):
@@ -352,8 +354,9 @@ class Simulation:
             self.diagnostics["lubrication_dissipation"] += film_work(
                 p.x, p.v, pl.pairs, pl.npairs, pl.hist, pl.wall_pairs, pl.nwall, pl.wall_hist,
                 w.normal, w.velocity, self._box_len)
-        for key in ENERGY_KEYS:
-            s.energy[key] += self.diagnostics[key]
+        if self._diag is not None:  # (without, the energy terms stay NaN: _alloc)
+            for key in ENERGY_KEYS:
+                s.energy[key] += self.diagnostics[key]
         for obs in self.observers:
             obs(self)
 
