@@ -683,7 +683,7 @@ def speedup_case(n: int, steps: int, blocks: int, warmup: int, relax: int,
     med = {t: statistics.median(v) for t, v in times.items()}
     return {"n": n, "block_steps": per_block, "rounds": rounds,
             "speedup": best[1] / best[2], "speedup_median": med[1] / med[2],
-            "particle_steps_per_s": {t: n * per_block / best[t] for t in best},
+            "particle_steps_per_s": {str(t): n * per_block / best[t] for t in best},
             "threading_layer": numba.threading_layer()}
 
 
@@ -827,6 +827,8 @@ def compare(args) -> None:
             "lubdem_particle_steps_per_s": r["particle_steps_per_s"],
             "lubdem_speedup": alternating[lay]["speedup"],
             "lubdem_speedup_median": alternating[lay]["speedup_median"],
+            # the alternating blocks' best throughputs, one and two threads
+            "alternating_particle_steps_per_s": alternating[lay]["particle_steps_per_s"],
             "machine_arithmetic_speedup": machines[lay]["arithmetic_speedup"],
             "fraction_of_machine": of_machine(alternating[lay]["speedup"],
                                               machines[lay]["arithmetic_speedup"]),
@@ -903,6 +905,11 @@ def compare(args) -> None:
                       f"{t['lubdem_speedup']:>8.2f} {t['lubdem_speedup_median']:>6.2f} "
                       f"{t['machine_arithmetic_speedup']:>7.2f} "
                       f"{pct(t['fraction_of_machine'])}")
+        for e in extras:
+            for lay, t in e["two_threads"].items():
+                alt = t["alternating_particle_steps_per_s"]
+                print(f"# n = {e['n']}, {lay}: the alternating blocks' best, one thread "
+                      f"{alt['1']:.3e}, two threads {alt['2']:.3e} p-steps/s")
         print(f"# two threads, Kelvin-Voigt, per Numba threading layer. 1 thr, 2 thr, spread, "
               f"separate: the one- and two-thread cases, each in its own process, and the "
               f"speed-up between them; speed-up: best of {SPEEDUP_ROUNDS} alternating one- and "
