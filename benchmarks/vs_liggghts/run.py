@@ -890,6 +890,7 @@ def compare(args) -> None:
                     tot = sum(c["parts_s"].values())
                     print(f"{'':>8} {name} time by section: " + ", ".join(
                         f"{k} {100 * v / tot:.0f}%" for k, v in c["parts_s"].items() if v))
+
         def pct(f):
             return "         -" if f is None else f"{100 * f:>9.0f}%"
 
