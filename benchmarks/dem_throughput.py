@@ -267,6 +267,16 @@ def contact_counts(sim) -> tuple[float, float, int, int]:
     return 2.0 * in_contact / p.n, walls / p.n, in_contact, pl.npairs
 
 
+def relax_bed(sim, steps: int) -> None:
+    """The damped relaxation: velocities scaled by 1 - RELAX_DAMPING after each step (in
+    place, so no extra memory)."""
+    p = sim.state.particles
+    for _ in range(steps):
+        sim.step()
+        p.v *= 1.0 - RELAX_DAMPING
+        p.omega *= 1.0 - RELAX_DAMPING
+
+
 def run_case(n: int, threads: int, model: str, kind: str, steps: int, warmup: int,
              relax: int, energy_budget: bool = False) -> dict:
     import numba
@@ -276,10 +286,7 @@ def run_case(n: int, threads: int, model: str, kind: str, steps: int, warmup: in
     t_build = time.perf_counter() - t0
     p = sim.state.particles
     t0 = time.perf_counter()
-    for _ in range(relax):  # damped relaxation: in place, so no extra memory
-        sim.step()
-        p.v *= 1.0 - RELAX_DAMPING
-        p.omega *= 1.0 - RELAX_DAMPING
+    relax_bed(sim, relax)
     t_relax = time.perf_counter() - t0
     sim.run_steps(warmup)
     builds0 = sim.state.pairs.builds

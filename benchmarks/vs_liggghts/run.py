@@ -24,8 +24,8 @@ What it measures
       case's block length), best of 7 each, so that a burst of noise from the other guests
       of the host hits both. The speed-up between the separate one- and two-thread cases
       (each in its own process, minutes apart) is printed too. A memory-bound two-thread
-      test (a triad over 3 x 32 MB arrays) is printed for context. Both with each Numba threading layer of
-      ``--threading-layer`` (omp, tbb: Numba takes TBB by default once libtbb is installed,
+      test (a triad over 3 x 32 MB arrays) is printed for context. Both with each Numba
+      threading layer of ``--threading-layer`` (omp, tbb: Numba takes TBB by default once libtbb is installed,
       which the liggghts package does; everything else runs with the first, omp);
     * lubdem with ``lubrication_rough`` (the same solid contact with a 0.1 mm lubrication
       shell per grain, so every listed pair also evaluates the squeeze film) against
@@ -409,15 +409,6 @@ def fail(what: str, log: Path) -> None:
 
 
 # -- lubdem side -------------------------------------------------------------------------------
-def relax_bed(sim, steps: int) -> None:
-    """The damped relaxation of dem_throughput.run_case: velocities scaled after each step."""
-    p = sim.state.particles
-    for _ in range(steps):
-        sim.step()
-        p.v *= 1.0 - bench.RELAX_DAMPING
-        p.omega *= 1.0 - bench.RELAX_DAMPING
-
-
 def lubdem_case(n: int, threads: int, model: str, steps: int, blocks: int, warmup: int,
                 relax: int, out: Path | None) -> dict:
     """One timed lubdem case (run in its own process by ``spawn_lubdem``)."""
@@ -426,7 +417,7 @@ def lubdem_case(n: int, threads: int, model: str, steps: int, blocks: int, warmu
     t_build = time.perf_counter() - t0
     p = sim.state.particles
     t0 = time.perf_counter()
-    relax_bed(sim, relax)
+    bench.relax_bed(sim, relax)
     t_relax = time.perf_counter() - t0
     sim.run_steps(warmup)
     builds0 = sim.state.pairs.builds
@@ -669,7 +660,7 @@ def speedup_case(n: int, steps: int, blocks: int, warmup: int, relax: int,
     for t in (1, 2):
         numba.set_num_threads(t)
         sims[t], _ = bench.make_simulation(n, t, "kelvin_voigt", LATTICE)
-        relax_bed(sims[t], relax)
+        bench.relax_bed(sims[t], relax)
         sims[t].run_steps(warmup)
     per_block = max(1, steps // blocks)
     times = {1: [], 2: []}
@@ -704,7 +695,7 @@ def profile_case(n: int, steps: int, relax: int, threads: int = 1) -> dict:
     import lubdem.simulation as simmod
 
     sim, _ = bench.make_simulation(n, threads, "kelvin_voigt", LATTICE)
-    relax_bed(sim, relax)
+    bench.relax_bed(sim, relax)
     sim.run_steps(20)
     acc: dict[str, float] = {}
 
@@ -823,6 +814,9 @@ def compare(args) -> None:
             # undefined where the machine gave no speed-up (the other core busy)
             return (speedup - 1) / (machine - 1) if machine > 1.05 else None
 
+        def separate(r):  # the two-thread case's speed-up over the one-thread case
+            return r["particle_steps_per_s"] / kv1["particle_steps_per_s"]
+
         extra["two_threads"] = {lay: {
             "lubdem_particle_steps_per_s": r["particle_steps_per_s"],
             "lubdem_speedup": alternating[lay]["speedup"],
@@ -832,11 +826,9 @@ def compare(args) -> None:
             "machine_arithmetic_speedup": machines[lay]["arithmetic_speedup"],
             "fraction_of_machine": of_machine(alternating[lay]["speedup"],
                                               machines[lay]["arithmetic_speedup"]),
-            "lubdem_speedup_separate_runs": (r["particle_steps_per_s"]
-                                             / kv1["particle_steps_per_s"]),
+            "lubdem_speedup_separate_runs": separate(r),
             "fraction_of_machine_separate_runs": of_machine(
-                r["particle_steps_per_s"] / kv1["particle_steps_per_s"],
-                machines[lay]["arithmetic_speedup"]),
+                separate(r), machines[lay]["arithmetic_speedup"]),
             "spread": r["spread"],
             "bytes_per_particle": bpp(r, base["lubdem"])} for lay, r in kv2.items()}
         for model, r in lub.items():
