@@ -77,6 +77,7 @@ def test_common_path_equals_the_full_law_bitwise(model):
     assert not np.array_equal(common[~ok], full[~ok])  # and its numbers would be wrong there
     overlap = inputs[:, 0] < 0
     assert ok[overlap & (hist[:, 3] == 0.0)].sum() == 0  # first step in contact
-    if model != "kelvin_voigt":
-        band = (inputs[:, 0] > 1e-5) & (inputs[:, 0] < 1.5 * SHELL)  # inside the film
-        assert not ok[band].any()
+    # The film acts in a pass of its own (lubdem.film): apart, every model's law is the
+    # solid contact's, no force on the common path.
+    apart = inputs[:, 0] > 0
+    assert ok[apart].all() and not common[apart][:, :4].any()

@@ -73,3 +73,16 @@ def test_summary_carries_the_closed_form():
     # h_0 / h_min = 4e-5 / (1e-3 * 4e-4) = 100, plus 1 for the frozen coefficient.
     L = math.log(100.0) + 1.0
     assert critical_stokes(0.97, L) == pytest.approx(L * 1.97 / 0.97, rel=1e-12)
+
+
+def test_summary_closes_the_energy_budget_on_its_smallest_term(tmp_path):
+    """In water with drag and buoyancy: the budget of the whole drop, film, dashpot and drag
+    terms all present, closes within 1 % of the smallest of them."""
+    s = run(tmp_path, fluid={"drag": True, "buoyancy": True})
+    losses = {k: s[f"budget_{k}"] for k in ("lubrication_dissipation", "dashpot_dissipation")}
+    losses["drag_work"] = -s["budget_drag_work"]
+    assert min(losses.values()) > 0.0
+    assert s["budget_smallest_dissipation_term"] == min(losses, key=losses.get)
+    assert abs(s["budget_residual_over_smallest_dissipation"]) < 0.01
+    assert s["budget_residual"] == pytest.approx(
+        s["budget_residual_over_smallest_dissipation"] * min(losses.values()), rel=1e-12)

@@ -57,7 +57,7 @@ def test_energy_bookkeeping_off_changes_nothing_but_the_energies():
 def test_film_loss_is_exact_when_the_film_relaxes_within_a_step():
     """A grain stopped on a wall by a 0.025 Pa s film with dt = 50 us: near h_min the film's
     relaxation time m / c is 24 us, shorter than dt. The film loss is booked after the kick
-    (forces.film_work): the budget closes within 0.5 % of the impact energy (measured
+    (lubdem.film): the budget closes within 0.5 % of the impact energy (measured
     0.08 %; booking the impulse times the predictor velocity left 27 %)."""
     from lubdem.analysis.energy import energy_row
     from lubdem.builder import build_simulation

@@ -123,36 +123,27 @@ def test_pair_and_wall_agree_in_reduced_quantities():
     assert e_pair == pytest.approx(e_wall, rel=2e-3)
 
 
-def pair_force(gap, ptype, v0=0.5, dt=1e-4):
-    """Force on the first of two spheres a gap [m] apart, approaching at v0 [m/s], from one
-    call of the contact kernel; ptype: the two particles' material rows (two identical
-    materials, so the types change the loop's path, not the physics). A second pair, of
-    material 0 and far apart, shares the block: with ptype [0, 1] the block then holds two
-    pair types and takes the full-law path."""
-    from lubdem.forces import BLOCK, NDIAG, contact_forces
-    from lubdem.materials import Material, build_tables
-
-    mats = [Material("a", RHO, 0.5 * H0), Material("b", RHO, 0.5 * H0)]
-    tables = build_tables(mats, spec("lubrication_rough"), fluid=Fluid(1e-3, 1000.0))
-    x = np.array([[0.0, 0.0, 0.0], [2 * R + gap, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 2.0, 0.0]])
-    v = np.array([[0.5 * v0, 0.0, 0.0], [-0.5 * v0, 0.0, 0.0], [0.0, 0, 0], [0.0, 0, 0]])
-    pairs = np.array([[0, 1], [2, 3]], np.int32)
-    no_walls = np.zeros((0, 3))
-    fbuf, tbuf = np.zeros((1, 4, 3)), np.zeros((1, 4, 3))
-    assert BLOCK > 1  # both pairs in one block
-    contact_forces(x, v, np.zeros((4, 3)), np.full(4, R), np.full(4, MASS),
-                   np.array(ptype + [0, 0], np.int32), pairs, np.array([0, 2]),
-                   np.zeros((0, 2), np.int32), np.array([0, 0]), no_walls, no_walls, no_walls,
-                   np.zeros(0, np.int32), tables.model, tables.flat_params, tables.gap_range,
-                   np.zeros(3), dt, np.zeros((2, 5)), np.zeros((0, 5)), fbuf, tbuf,
-                   np.zeros((1, NDIAG)))
-    return fbuf[0, 0, 0]
+def film_force(gap, v0, dt):
+    """Force [N] on the first of two spheres a gap [m] apart, approaching at v0 [m/s], from
+    the first evaluation (no other force acts): the film pass over the drift to h - v0 dt."""
+    x = np.array([[0.0, 0.0, 0.0], [2 * R + gap, 0.0, 0.0]])
+    v = np.array([[0.5 * v0, 0.0, 0.0], [-0.5 * v0, 0.0, 0.0]])
+    sim = make_sim(x, v, radius=R, density=RHO, spec=spec("lubrication_rough"), dt=dt,
+                   fluid=Fluid(1e-3, 1000.0), shell=0.5 * H0)
+    return sim.state.particles.force[0, 0]
 
 
-def test_no_film_force_beyond_the_reach_on_either_path_of_the_loop():
-    """A listed pair just beyond its shells (h > h_0) feels nothing, although half a step of
-    its approach (v0 dt / 2 = 25 um) would enter them: the same for a block of one pair type
-    (the loop's vectorised common path) and of two (its full-law path)."""
-    for ptype in ([0, 0], [0, 1]):
-        assert pair_force(1.0001 * H0, ptype) == 0.0
-        assert pair_force(0.9999 * H0, ptype) < 0.0  # inside: the film pushes i back
+def test_the_film_acts_over_the_part_of_the_drift_inside_the_shells():
+    """A pair just beyond its shells (h = 1.0001 h_0) feels nothing while its drift over the
+    step stays outside; a drift that enters them gets the exact impulse of the part inside,
+    C ln(h_0 / h_end) (the film barely slows this drift, c dt / (m* h_0) < 1e-6, so
+    h_end = h - v0 dt); inside, the film pushes i back."""
+    r_eff, m_eff = R / 2, MASS / 2
+    c = 6 * math.pi * 1e-3 * r_eff**2
+    assert film_force(1.0001 * H0, 1e-3, 2e-9) == 0.0
+    dt = 0.01 * H0 / 10.0  # drift 0.01 h_0 at 10 m/s
+    assert c * dt / (m_eff * H0) < 1e-6
+    h_end = 1.0001 * H0 - 0.01 * H0
+    expect = -c * math.log(H0 / h_end) / dt
+    assert film_force(1.0001 * H0, 10.0, dt) == pytest.approx(expect, rel=1e-5)
+    assert film_force(0.9999 * H0, 1e-3, 2e-9) < 0.0

@@ -106,3 +106,25 @@ def test_added_mass_slows_the_acceleration_but_not_the_buoyant_weight():
     sim.run_steps(100)
     expect = -9.81 * (rho_p - rho_f) / (rho_p + ca * rho_f) * sim.state.time
     assert sim.state.particles.v[0, 2] == pytest.approx(expect, rel=1e-12)
+
+
+@pytest.mark.parametrize("added_mass", [0.0, 0.5])
+def test_the_fluid_at_rest_books_its_work(added_mass):
+    """A grain released from rest settles to its terminal speed (0.5 s in water, dt = 1e-4
+    s): kinetic plus potential energy change by exactly the drag's and buoyancy's booked
+    work, to rounding against the drag's (booked at the velocities after each kick)."""
+    from lubdem.analysis.energy import energy_budget, energy_row
+
+    cfg = copy.deepcopy(GRAIN)
+    cfg["fluid"]["added_mass"] = added_mass
+    system, state = build(parse_config(cfg))
+    sim = Simulation(system, state)
+    start = energy_row(sim)
+    sim.run_steps(5000)
+    budget = energy_budget(start, energy_row(sim))
+    assert budget["drag_work"] < -1e-6  # the drag took most of the potential energy
+    assert budget["pressure_work"] == pytest.approx(
+        (1 + added_mass) * RHO_F * math.pi * D**3 / 6 * 9.81 * state.particles.x[0, 2],
+        rel=1e-6)  # buoyancy's work: the displaced (and added) weight times the drop
+    assert budget["smallest_dissipation_term"] == "drag_work"
+    assert abs(budget["residual_over_smallest_dissipation"]) < 1e-4

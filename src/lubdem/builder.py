@@ -150,7 +150,7 @@ def build(cfg: Config) -> tuple[System, RunState]:
         providers.append(grid_fluid(cfg, g, dt, domain, particles))
     elif f is not None and (f.buoyancy or f.drag or f.added_mass):
         still = StillFluid(f.density, f.viscosity, g, buoyancy=f.buoyancy, drag=f.drag,
-                           added_mass=f.added_mass)
+                           added_mass=f.added_mass, track_work=cfg.run.energy_budget)
         particles.mass = still.with_added_mass(particles.mass, particles.radius)
         providers.append(still)
         if flight_dt is not None:  # explicit drag stays accurate within a free-flight step

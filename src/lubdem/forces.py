@@ -260,7 +260,8 @@ def add_to_row(buf, i, ax, ay, az):
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=FMA)
 def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pairs,
                    wall_chunk_start, wall_point, wall_normal, wall_velocity, wall_type, model,
-                   params, gap_range, box_len, dt, hist, wall_hist, fbuf, tbuf, diag):
+                   params, gap_range, box_len, dt, hist, wall_hist, fbuf, tbuf, diag,
+                   film_list, wall_film_list, film_count, film_low, film_high):
     """Accumulate contact forces into fbuf/tbuf (nchunks, n, 3) and diagnostics (nchunks, 4).
 
     The buffers must hold zeros, or forces to add to, on entry: ``add_chunks_and_kick``
@@ -282,6 +283,11 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     time; model, gap_range (nt, nt) and params (nt * nt, PARAM_SLOTS) per pair type (row
     ti * nt + tj); box_len (3,) periodic lengths; dt [s];
     hist (cap, H) pair history; wall_hist (capw, H) particle-wall history.
+
+    film_list (cap,) and wall_film_list (capw,), or empty where no model has a film: the
+    entries whose gap h lies in (film_low, film_high) [m], listed by each chunk c from its
+    first entry (chunk_start[c], wall_chunk_start[c]) on, their numbers in film_count
+    (nchunks, 2); the film pass (``lubdem.film``) visits only those.
     """
     n, dim = x.shape
     nchunks = fbuf.shape[0]
@@ -295,6 +301,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
         fb = fbuf[c]
         tb = tbuf[c]
         sums = (0.0, 0.0, 0.0, 0.0)  # the DIAG_NAMES terms of this chunk
+        films = 0  # entries of this chunk near a film's band (film_list)
         # One flat table with rows BLOCK apart: the vectoriser then sees that its rows never
         # overlap, where separate arrays would need run-time alias checks. The law runs over
         # whole blocks; the columns past a short block hold an earlier pair, or ones, so they
@@ -371,14 +378,19 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 if diag is not None:
                     sums = (sums[0] + e_el, sums[1] + p_d, sums[2] + p_l, sums[3] + p_f)
                 write_history(hist, k, s, j_film)
+                li = S[_LI * BLOCK + b]
+                lj = S[_LJ * BLOCK + b]
+                if film_list.shape[0]:
+                    h = 2.0 * (li - S[_RI * BLOCK + b])
+                    if film_low < h < film_high:
+                        film_list[chunk_start[c] + films] = k
+                        films += 1
                 fix += fx
                 fiy += fy
                 fiz += fz
                 fb[j, 0] -= fx
                 fb[j, 1] -= fy
                 fb[j, 2] -= fz
-                li = S[_LI * BLOCK + b]
-                lj = S[_LJ * BLOCK + b]
                 tix += li * cx
                 tiy += li * cy
                 tiz += li * cz
@@ -387,6 +399,9 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 tb[j, 2] += lj * cz
             add_to_row(fb, ci, fix, fiy, fiz)
             add_to_row(tb, ci, tix, tiy, tiz)
+        if film_list.shape[0]:
+            film_count[c, 0] = films
+            films = 0
         # Wall candidates of this chunk's particles, in blocks likewise.
         for k0 in range(wall_chunk_start[c], wall_chunk_start[c + 1], BLOCK):
             m = min(BLOCK, wall_chunk_start[c + 1] - k0)
@@ -444,6 +459,11 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 if diag is not None:
                     sums = (sums[0] + e_el, sums[1] + p_d, sums[2] + p_l, sums[3] + p_f)
                 write_history(wall_hist, kw, s, j_film)
+                if wall_film_list.shape[0]:
+                    h = S[_WH * BLOCK + b]
+                    if film_low < h < film_high:
+                        wall_film_list[wall_chunk_start[c] + films] = kw
+                        films += 1
                 fb[i, 0] += fx
                 fb[i, 1] += fy
                 fb[i, 2] += fz
@@ -451,54 +471,11 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 tb[i, 0] += l * cx
                 tb[i, 1] += l * cy
                 tb[i, 2] += l * cz
+        if wall_film_list.shape[0]:
+            film_count[c, 1] = films
         if diag is not None:
             for q in range(NDIAG):
                 diag[c, q] = sums[q]
-
-
-@njit(cache=True, error_model="numpy")
-def film_work(x, v, pairs, npairs, hist, wall_pairs, nwall, wall_hist, wall_normal,
-              wall_velocity, box_len):
-    """Energy [J] the film forces of the last evaluation take from the relative motion, at
-    the velocities v after its closing kick: the sum of J v_n over pairs and wall candidates
-    with a film impulse J = hist[k, FILM_SLOT] [N s] (> 0 repulsive), v_n the approach speed.
-
-    A force F evaluated at t_n+1 acts over the kick interval [t_n+1 - dt/2, t_n+1 + dt/2],
-    and a kick changes kinetic energy by exactly F dt/2 . (v_before + v_after)/2, so the two
-    half kicks add up to J . v(t_n+1): exact for the scheme whatever the film's stiffness,
-    where an estimate from the predictor velocity is not once the film relaxes the motion
-    within a step (c dt / m* > 1). Normal forces exert no torque: the spin does not enter.
-    Positions are those of the evaluation (the kick does not move them)."""
-    zc, zf, lx, ly, lz, ix, iy, iz = loop_geometry(x.shape[1], box_len)
-    total = 0.0
-    for k in range(npairs):
-        jf = hist[k, FILM_SLOT]
-        if jf == 0.0:
-            continue
-        i = pairs[k, 0]
-        j = pairs[k, 1]
-        dx = x[j, 0] - x[i, 0]
-        dy = x[j, 1] - x[i, 1]
-        dz = (x[j, zc] - x[i, zc]) * zf
-        dx -= lx * np.rint(dx * ix)
-        dy -= ly * np.rint(dy * iy)
-        dz -= lz * np.rint(dz * iz)
-        inv_d = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-        vn = ((v[i, 0] - v[j, 0]) * dx + (v[i, 1] - v[j, 1]) * dy
-              + (v[i, zc] - v[j, zc]) * zf * dz) * inv_d
-        total += jf * vn
-    for k in range(nwall):
-        jf = wall_hist[k, FILM_SLOT]
-        if jf == 0.0:
-            continue
-        i = wall_pairs[k, 0]
-        w = wall_pairs[k, 1]
-        # n points from the particle into the wall: -normal.
-        vn = -((v[i, 0] - wall_velocity[w, 0]) * wall_normal[w, 0]
-               + (v[i, 1] - wall_velocity[w, 1]) * wall_normal[w, 1]
-               + (v[i, zc] * zf - wall_velocity[w, 2]) * wall_normal[w, 2])
-        total += jf * vn
-    return total
 
 
 @njit(cache=True, inline="always")

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from lubdem import __version__, health, scenarios
-from lubdem.analysis.energy import energy_row
+from lubdem.analysis.energy import BUDGET_RESIDUALS, BUDGET_TERMS, energy_budget, energy_row
 from lubdem.builder import build
 from lubdem.config import Config, ConfigError, parse_config
 from lubdem.coupling import GridFluid
@@ -106,6 +106,30 @@ def grid_fluid(system) -> GridFluid | None:
     return next((p for p in system.providers if isinstance(p, GridFluid)), None)
 
 
+#: Checkpoint keys of the force providers' own state: "providers/<index>/<key>" for each
+#: provider with ``to_dict``/``from_dict``; "coupling/" is where earlier versions kept the
+#: fluid grid's.
+PROVIDER_PREFIXES = ("providers/", "coupling/")
+
+
+def provider_arrays(providers) -> dict:
+    """The evolving state of every force provider that has one, as checkpoint arrays."""
+    return {f"providers/{k}/{key}": v for k, prov in enumerate(providers)
+            if hasattr(prov, "to_dict") for key, v in prov.to_dict().items()}
+
+
+def load_provider_arrays(providers, arrays: dict) -> None:
+    """Inverse of ``provider_arrays``, into the providers of a freshly built system."""
+    for k, prov in enumerate(providers):
+        if not hasattr(prov, "from_dict"):
+            continue
+        prefix = f"providers/{k}/"
+        if isinstance(prov, GridFluid) and not any(key.startswith(prefix) for key in arrays):
+            prefix = "coupling/"
+        prov.from_dict({key[len(prefix):]: v for key, v in arrays.items()
+                        if key.startswith(prefix)})
+
+
 def _fluid_grid_attrs(fluid: GridFluid) -> dict:
     g = fluid.grid
     return {"lo": np.array(g.lo), "hi": np.array(g.hi), "shape": np.array(g.shape),
@@ -160,11 +184,14 @@ def _confined_axes(cfg: Config, dim: int) -> np.ndarray | None:
 class _Run:
     """One run in progress: simulation, scenario, outputs; checkpoints all of it."""
 
-    def __init__(self, cfg, config_text, sim, scenario, outputs, t_end, wall_before=0.0):
+    def __init__(self, cfg, config_text, sim, scenario, outputs, t_end, wall_before=0.0,
+                 energy_start=None):
         self.cfg, self.config_text = cfg, config_text
         self.sim, self.scenario, self.outputs = sim, scenario, outputs
         self.t_end = t_end
         self.wall_before = wall_before
+        #: The energies at the run's start, for the summary's energy budget.
+        self.energy_start = energy_start if energy_start is not None else energy_row(sim)
         self.confined = _confined_axes(cfg, sim.system.dim)
         self.t0 = time.perf_counter()
 
@@ -190,10 +217,10 @@ class _Run:
             "diagnostics": sim.diagnostics,
             "wall_time": self.wall_time(),
             "threads": sim.system.threads,
+            "energy_start": self.energy_start,
         }
         arrays = sim.state.to_dict()
-        if o.fluid is not None:
-            arrays.update({f"coupling/{k}": v for k, v in o.fluid.to_dict().items()})
+        arrays.update(provider_arrays(sim.system.providers))
         return write_checkpoint(o.out / name, arrays, meta,
                                 config_text=self.config_text, version=__version__)
 
@@ -258,6 +285,10 @@ class _Run:
             "neighbor_builds": state.pairs.builds,
             **self.scenario.summary(),
         }
+        if system.track_energy and "budget_residual" not in summary:  # (sediment: its own)
+            budget = energy_budget(self.energy_start, energy_row(self.sim))
+            summary.update({f"budget_{k}": budget[k] for k in (*BUDGET_TERMS,
+                                                                *BUDGET_RESIDUALS)})
         if o.fluid is not None and o.fluid.info is not None:
             info = o.fluid.info
             summary.update(fluid_exchanges=o.fluid.exchanges,
@@ -320,11 +351,9 @@ def restart_run(out_dir: str | Path, *, progress: bool = False) -> dict:
     cfg.run.threads = meta["threads"]  # as run, even if set by `lubdem run --threads`
     system, _ = build(cfg)
     state = RunState.from_dict({k: v for k, v in arrays.items()
-                                if not k.startswith("coupling/")})
+                                if not k.startswith(PROVIDER_PREFIXES)})
     fluid = grid_fluid(system)
-    if fluid is not None:
-        fluid.from_dict({k.split("/", 1)[1]: v for k, v in arrays.items()
-                         if k.startswith("coupling/")})
+    load_provider_arrays(system.providers, arrays)
     sim = Simulation(system, state)
     sim.diagnostics.update(meta["diagnostics"])
     scenario = scenarios.get(cfg.scenario.kind)(sim, cfg)
@@ -345,5 +374,6 @@ def restart_run(out_dir: str | Path, *, progress: bool = False) -> dict:
         every.next = meta[key]
     (out / BLOWUP_CHECKPOINT).unlink(missing_ok=True)
     outputs = _Outputs(out, rf, pvd, *schedules, fluid, fluid_pvd)
-    run = _Run(cfg, config_text, sim, scenario, outputs, meta["t_end"], meta["wall_time"])
+    run = _Run(cfg, config_text, sim, scenario, outputs, meta["t_end"], meta["wall_time"],
+               meta.get("energy_start"))
     return run.execute(progress)

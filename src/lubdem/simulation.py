@@ -17,8 +17,9 @@ import numpy as np
 
 from lubdem import health
 from lubdem.contact.dispatch import LUBRICATION_PAPER, LUBRICATION_ROUGH
+from lubdem.film import film_pass
 from lubdem.forces import (DIAG_NAMES, NDIAG, add_chunks_and_kick, add_chunks_and_kick_parallel,
-                           chunk_bounds, chunk_reach, chunk_rows, contact_forces, film_work)
+                           chunk_bounds, chunk_reach, chunk_rows, contact_forces)
 from lubdem.integrate import (add_acceleration, add_acceleration_parallel, advance,
                               advance_parallel)
 from lubdem.materials import ContactTables, collision_time
@@ -28,7 +29,13 @@ from lubdem.walls import Domain, Walls
 
 
 class ForceProvider(Protocol):
-    """Adds non-contact forces [N] and torques [N m] at time t [s] (gravity, fluid, ...)."""
+    """Adds non-contact forces [N] and torques [N m] at time t [s] (gravity, fluid, ...).
+
+    Optional: ``work`` (a dict of the work done on the particles [J], by name, for energy
+    budgets) and ``work_ahead`` (its part still to come in the next opening half kick),
+    ``book_work(v, force, mass, dt)`` (called after each step's closing kick with the
+    velocities v(t_n+1), the total forces and the step dt, with the energy budget on), and
+    ``to_dict``/``from_dict`` (the provider's evolving state, kept in checkpoints)."""
 
     def add(self, state: ParticleState, v: np.ndarray, omega: np.ndarray, t: float,
             force: np.ndarray, torque: np.ndarray) -> None:
@@ -72,8 +79,8 @@ class System:
 
     @property
     def has_film(self) -> bool:
-        """Whether a lubricated model acts between any pair of types (its film forces' loss
-        is booked after each kick: ``forces.film_work``)."""
+        """Whether a lubricated model acts between any pair of types: its films act in a
+        pass of their own (``lubdem.film``), which also books their loss."""
         return bool(np.isin(self.tables.model, (LUBRICATION_PAPER, LUBRICATION_ROUGH)).any())
 
     @property
@@ -151,9 +158,16 @@ class RunState:
 #: list rebuilt after half the usual displacement (``FLIGHT_REBUILD_MARGIN``), no pair can enter
 #: its interaction range during a long step: it is listed, and stepped with ``dt``, first.
 FLIGHT_STEP_SKIN = 0.125
+#: The band of gaps the contact loop lists for the film pass beyond the shells, in units of
+#: the last step's bound on a gap's drift (``film.film_pass``): wide enough that the next
+#: step's drift rarely exceeds it.
+FILM_BAND_MARGIN = 4.0
 FLIGHT_REBUILD_MARGIN = 0.5
 
 ENERGY_KEYS = ("dashpot_dissipation", "lubrication_dissipation", "friction_dissipation")
+#: Diagnostic: the part of the films' booked loss [J] that the next step's opening half kick
+#: will realise (``film.film_pass``); the energy series leave it out (``analysis.energy``).
+LUBRICATION_AHEAD = "lubrication_dissipation_ahead"
 
 
 def automatic_time_step(particles: ParticleState, walls: Walls, tables: ContactTables,
@@ -213,12 +227,28 @@ class Simulation:
         if self._diag is None:  # the diagnostics and the energy terms read NaN
             self.diagnostics = dict.fromkeys(DIAG_NAMES, math.nan)
             self.state.energy.update(dict.fromkeys(ENERGY_KEYS, math.nan))
-        self._film_booking = self.system.track_energy and self.system.has_film
+        self._has_film = self.system.has_film
+        self._shell_max = float(self.system.tables.gap_range.max(initial=0.0))
+        self._film_band = math.inf  # (first evaluation: every entry is listed)
+        self._no_list = self._listed = self._wall_listed = np.zeros(0, np.int64)
+        self._film_count = np.zeros((nchunks, 2), np.int64)
+        self._mass_min = float(p.mass.min(initial=np.inf))  # for the films' drift bound
         # The gravity provider whose m g the buffers hold (compute_forces), if any.
         self._preloaded = None
         self._g3 = np.zeros(3)  # its g, padded to 3 components
         self._no_body = np.zeros(3)
         self._params = self.system.tables.flat_params  # a view: edits to the tables show
+
+    def _film_lists(self, pl: PairList):
+        """Arrays for the contact loop's lists of entries near a film's band, as long as the
+        pair lists' capacities (``forces.contact_forces``); empty without a film model."""
+        if not self._has_film:
+            return self._no_list, self._no_list
+        if self._listed.shape[0] < pl.pairs.shape[0]:
+            self._listed = np.zeros(pl.pairs.shape[0], np.int64)
+        if self._wall_listed.shape[0] < pl.wall_pairs.shape[0]:
+            self._wall_listed = np.zeros(pl.wall_pairs.shape[0], np.int64)
+        return self._listed, self._wall_listed
 
     def _drop_preload(self):
         """Clear the m g the last sum pass left in the buffers (rows or masses moved)."""
@@ -292,11 +322,14 @@ class Simulation:
             self._drop_preload()  # the providers changed since
         for prov in providers:
             prov.add(p, v, omega, s.time, self._fbuf[0, :, : p.dim], self._tbuf[0])
+        listed, wall_listed = self._film_lists(pl)
+        band = self._film_band
         contact_forces(p.x, v, omega, p.radius, p.mass, p.type, pl.pairs, self._chunks,
                        pl.wall_pairs, self._wall_chunks, wall_points, w.normal,
                        w.velocity, w.type, st.tables.model, self._params,
                        st.tables.gap_range, self._box_len, st.dt, pl.hist, pl.wall_hist,
-                       self._fbuf, self._tbuf, self._diag)
+                       self._fbuf, self._tbuf, self._diag, listed, wall_listed,
+                       self._film_count, -band, self._shell_max + band)
         # The sum pass resets the buffers to the next evaluation's m g of a gravity provider
         # listed first: the same numbers as adding it to zeros, without a pass.
         first = st.providers[0] if st.providers else None
@@ -309,10 +342,24 @@ class Simulation:
         reach = self._reach_body if providers else self._reach
         summing(self._fbuf, self._tbuf, self._rows, reach, p.force, p.torque, p.v, p.omega,
                 p.mass, p.inertia, kick, g)
+        if self._has_film:  # the films see every other force of the step (lubdem.film)
+            _, drift, loss, ahead = film_pass(p.x, p.v, p.force, p.mass, p.radius, p.type,
+                                       pl.pairs, pl.npairs, pl.hist, pl.wall_pairs, pl.nwall,
+                                       pl.wall_hist, wall_points, w.normal, w.velocity,
+                                       w.type, st.tables.model, self._params,
+                                       st.tables.gap_range, self._box_len, st.dt, kick,
+                                       listed, wall_listed, self._film_count, self._chunks,
+                                       self._wall_chunks, band, self._mass_min)
+            # The next evaluation flags gaps within a margin of FILM_BAND_MARGIN times this
+            # drift (a wider band only visits more entries; a drift beyond it visits all).
+            self._film_band = FILM_BAND_MARGIN * drift
         if self._diag is not None:  # (without, they stay NaN: _alloc)
             d = self._diag.sum(axis=0)
             for k, name in enumerate(DIAG_NAMES):
                 self.diagnostics[name] = float(d[k])
+            if self._has_film and kick != 0.0:  # the films' loss over this kick
+                self.diagnostics["lubrication_dissipation"] += loss
+                self.diagnostics[LUBRICATION_AHEAD] = ahead
 
     def step_size(self) -> float:
         """The next step's dt [s]: ``system.dt``, or a longer free-flight step while nothing
@@ -349,11 +396,10 @@ class Simulation:
                                  FLIGHT_REBUILD_MARGIN if flight else 1.0):
             self.rebuild_neighbors()
         self.compute_forces(p.v, p.omega, kick=half, wall_points=wall_points)
-        if self._film_booking:
-            pl = s.pairs
-            self.diagnostics["lubrication_dissipation"] += film_work(
-                p.x, p.v, pl.pairs, pl.npairs, pl.hist, pl.wall_pairs, pl.nwall, pl.wall_hist,
-                w.normal, w.velocity, self._box_len)
+        if self._diag is not None:  # work of providers that book it at v(t_n+1)
+            for prov in st.providers:
+                if hasattr(prov, "book_work"):
+                    prov.book_work(p.v, p.force, p.mass, dt)
         if self._diag is not None:  # (without, the energy terms stay NaN: _alloc)
             for key in ENERGY_KEYS:
                 s.energy[key] += self.diagnostics[key]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lubdem.simulation import LUBRICATION_AHEAD
 from lubdem.state import ParticleState
 
 
@@ -26,8 +27,14 @@ def energy_row(sim) -> dict[str, float]:
         "elastic_energy": sim.diagnostics["elastic_energy"],
     }
     row.update({k: float(v) for k, v in sim.state.energy.items()})
+    # Losses and works are booked for a force's whole kick interval when it is evaluated;
+    # the part that the next step's opening half kick realises is taken off, so that the
+    # row balances the energies at t exactly.
+    row["lubrication_dissipation"] -= sim.diagnostics.get(LUBRICATION_AHEAD, 0.0)
     for prov in sim.system.providers:  # work of non-contact forces that book it [J]
-        row.update({k: float(v) for k, v in getattr(prov, "work", {}).items()})
+        ahead = getattr(prov, "work_ahead", {})
+        row.update({k: float(v) - ahead.get(k, 0.0) for k, v in getattr(prov, "work",
+                                                                       {}).items()})
     return row
 
 
@@ -35,6 +42,9 @@ def energy_row(sim) -> dict[str, float]:
 BUDGET_TERMS = ("kinetic", "potential", "elastic", "drag_work", "pressure_work",
                 "lubrication_dissipation", "dashpot_dissipation", "friction_dissipation",
                 "outlet_energy")
+#: What ``energy_budget`` adds about how well the budget closes.
+BUDGET_RESIDUALS = ("residual", "relative_residual", "smallest_dissipation_term",
+                    "residual_over_smallest_dissipation")
 
 
 def energy_budget(start: dict, end: dict, outlet_energy: float = 0.0) -> dict[str, float]:
@@ -44,8 +54,10 @@ def energy_budget(start: dict, end: dict, outlet_energy: float = 0.0) -> dict[st
 
     KE is translational plus rotational; ``outlet_energy`` E_out the kinetic plus potential
     energy of the particles removed in between. Returns the changes and works (keys
-    ``BUDGET_TERMS``), ``residual`` (left minus right side) and ``relative_residual``
-    (residual over the sum of the absolute terms)."""
+    ``BUDGET_TERMS``), ``residual`` (left minus right side), ``relative_residual``
+    (residual over the sum of the absolute terms) and ``residual_over_smallest_dissipation``
+    (over the smallest positive loss among ``DISSIPATION_TERMS``, named in
+    ``smallest_dissipation_term``; both None where nothing dissipated)."""
     def delta(key):
         return float(end.get(key, 0.0)) - float(start.get(key, 0.0))
 
@@ -65,5 +77,21 @@ def energy_budget(start: dict, end: dict, outlet_energy: float = 0.0) -> dict[st
              - terms["dashpot_dissipation"] - terms["friction_dissipation"]
              - terms["outlet_energy"])
     scale = sum(abs(v) for v in terms.values())
+    losses = {k: v for k, v in ((name, _loss(terms, name)) for name in DISSIPATION_TERMS)
+              if v > 0.0}
+    smallest = min(losses, key=losses.get) if losses else None
     return {**terms, "residual": left - right,
-            "relative_residual": (left - right) / scale if scale > 0 else 0.0}
+            "relative_residual": (left - right) / scale if scale > 0 else 0.0,
+            "smallest_dissipation_term": smallest,
+            "residual_over_smallest_dissipation": ((left - right) / losses[smallest]
+                                                   if smallest else None)}
+
+
+#: The budget's dissipative terms: a residual must be small against each to resolve it.
+DISSIPATION_TERMS = ("lubrication_dissipation", "dashpot_dissipation", "friction_dissipation",
+                     "drag_work")
+
+
+def _loss(terms: dict, name: str) -> float:
+    """Energy [J] a dissipative term took out: the booked loss, or minus the drag's work."""
+    return -terms[name] if name == "drag_work" else terms[name]

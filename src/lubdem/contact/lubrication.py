@@ -15,19 +15,27 @@ coefficient in place of the dry one. The 1/h singularity is regularised in two n
     for 0 < h < h_min (F = 6 pi mu R*^2 v_n / h_min; Zhang et al. 2005, as in Yade), none in
     overlap.
 
-Time integration without a stability limit: since F_lub = c(h) v_n with v_n = -dh/dt, its
+Time integration (``lubdem.film``): since F_lub = c(h) v_n with v_n = -dh/dt, the film's
 impulse over a time interval depends only on the gaps at its ends,
-    J = integral F dt = G(h_start) - G(h_end),   G(h) = integral c(h) dh,
-with c = 6 pi mu R*^2 / h in the band (so G = 6 pi mu R*^2 ln h there). Each force
-evaluation stands for the kick interval [t - dt/2, t + dt/2], over which the gap runs from
-h + v_n dt/2 to h - v_n dt/2; the law applies F = J / dt for that interval, exact for the
-regularised force whatever dt. A purely dissipative force cannot reverse the relative
-motion, so |J| is capped at m* |v_n|; this is what stops the unregularised approach at
-h_0 exp(-St) instead of letting one step cross the last gap.
+    J = integral F dt = C [G(h_start) - G(h_end)],   C = 6 pi mu R*^2,
+with G(h) = integral c(h) dh / C (ln h in the band, linear below h_min for the rough variant,
+constant outside). The film is evaluated after every other force of the step, from the gap h
+at t_n+1 and the approach speed u that the pair would have over the next drift without it
+(the closing kick and the next opening kick of all other forces applied). The end gap is
+implicit: the film's own impulse slows the drift, so h_end = h - dt (u - J / m~) and
+    J = C [G(h) - G(h - dt (u - J / m~))]                                  (1)
+is solved for J (``film_impulse``): one root, between 0 and m~ u, because the right side
+falls as J grows. In the limit c dt / m~ >> 1 this is the backward-Euler damper
+J = c dt u_end, which relaxes the approach without overshoot however stiff the film; where
+the film is weak it is the exact impulse over the drift. The impulses of one approach add up to
+C [G(h_entry) - G(h_last)] (the sum telescopes), which gives the closed-form restitution.
 
-Energy: the film's loss is booked after the step's closing kick, as J v_n(t_n+1), from the
-impulse J the loop stores in the pair's history (``forces.film_work``): exact for the scheme
-even when the film relaxes the motion within a step, where J times the predictor v_n is not.
+A grain with several films: m~ is the pair's reduced mass with each body's mass divided by the
+number of films it takes part in this step (a wall's is infinite). By Cauchy-Schwarz the
+impulses, applied together, then take no more kinetic energy from the grains than each pair's
+(1) would alone: the update is dissipative for any number of films and any dt. J is further
+kept between 0 and 2 m~ w, w the approach speed at t_n+1 before the film, so that the booked
+loss J . v(t_n+1) of every step is >= 0 (``film.film_pass``).
 
 Parameter row: the Kelvin-Voigt columns (``kelvin_voigt.K_N`` ... ``FRICTION``, the latter
 holding the wet friction) and the columns below. The film forces here combine with the solid
@@ -88,69 +96,89 @@ def interaction_range(row: np.ndarray) -> float:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def paper_film_integral(h_start, h_end, h0, hc):
-    """(G(h_start) - G(h_end)) / (6 pi mu R*^2) for F = c/h on hc < h < h0, else 0."""
-    a = min(max(h_start, hc), h0)
-    b = min(max(h_end, hc), h0)
-    if a == b:
+def paper_g(y, h0, hc):
+    """(G, dG/dy) of ``lubrication_paper`` at gap y: ln y on hc < y < h0, constant
+    outside (G = -inf below a zero cut-off)."""
+    if y >= h0:
+        return math.log(h0), 0.0
+    if y > hc:
+        return math.log(y), 1.0 / y
+    if hc > 0.0:
+        return math.log(hc), 0.0
+    return -math.inf, math.inf
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def rough_g(y, h0, hm):
+    """(G, dG/dy) of ``lubrication_rough`` at gap y: ln(y/hm) on hm < y < h0, y/hm - 1 on
+    0 < y < hm (the coefficient frozen at its value at hm), constant outside."""
+    if y >= h0:
+        return math.log(h0 / hm), 0.0
+    if y >= hm:
+        return math.log(y / hm), 1.0 / y
+    if y > 0.0:
+        return y / hm - 1.0, 1.0 / hm
+    return -1.0, 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def film_g(rough, y, h0, floor):
+    """G and its slope for either model: ``rough`` selects ``rough_g``."""
+    if rough:
+        return rough_g(y, h0, floor)
+    return paper_g(y, h0, floor)
+
+
+#: Iterations of the safeguarded Newton solve of Eq. (1); it converges in a few (concave G).
+FILM_SOLVE_ITERATIONS = 60
+#: Change of the end gap, relative to it (or to the floor h_min / h_c), at which the solve
+#: stops: a few roundings of y, below which Newton's steps are noise.
+FILM_SOLVE_TOLERANCE = 8 * 2.0**-52
+
+
+@njit(cache=True, error_model="numpy")
+def film_impulse(rough, h, u, m_film, r_eff, dt, p):
+    """Film impulse J [N s] (> 0 repulsive) over the next drift, the root of Eq. (1) (module
+    doc): h [m] the gap now, u [m/s] the approach speed without the film, m_film [kg] the
+    pair's share of inertia m~, r_eff [m] R*, dt [s]; p the parameter row.
+
+    Solved for the end gap y in phi(y) = kappa (y - y0) + G(y) - G(h) = 0, kappa =
+    m~ / (C dt), y0 = h - u dt the end gap without the film: phi rises and is concave, so
+    Newton from the end of the bracket [y0, h] where phi <= 0 approaches the root from one
+    side; a step leaving the bracket bisects instead."""
+    h0 = p[SHELL_GAP]
+    floor = p[FLOOR_RATIO] * r_eff
+    if u == 0.0:
         return 0.0
-    if b <= 0.0:  # unregularised (hc = 0) and the interval reaches contact
-        return math.inf
-    if a <= 0.0:
-        return -math.inf
-    return math.log(a / b)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _rough_g(h, h0, hm):
-    if h >= h0:
-        return math.log(h0 / hm)
-    if h >= hm:
-        return math.log(h / hm)
-    if h > 0.0:
-        return h / hm - 1.0
-    return -1.0
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def rough_film_integral(h_start, h_end, h0, hm):
-    """(G(h_start) - G(h_end)) / (6 pi mu R*^2) for F = c/h on hm < h < h0, c/hm below."""
-    return _rough_g(h_start, h0, hm) - _rough_g(h_end, h0, hm)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def film_is_idle(h, vn, dt, p):
-    """True where both film laws give exactly no force: the gap stays in overlap
-    (h + |v_n| dt/2 <= 0) or beyond the shells (h - |v_n| dt/2 >= h_0) over the kick interval,
-    so both ends of the film integral clamp to the same value."""
-    half = 0.5 * abs(vn) * dt
-    return h + half <= 0.0 or h - half >= p[SHELL_GAP]
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def film_impulse_force(film, vn, r_eff, m_eff, dt, p):
-    """F_lub [N] from the film integral over the kick interval. Its energy loss is booked
-    after the kick, from the impulse F dt the loop stores (``forces.film_work``)."""
-    impulse = 6.0 * math.pi * p[VISCOSITY] * r_eff * r_eff * film
-    cap = m_eff * abs(vn)
-    if impulse > cap:
-        impulse = cap
-    elif impulse < -cap:
-        impulse = -cap
-    return impulse / dt
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def paper_film_force(h, vn, r_eff, m_eff, dt, p):
-    """Film force with an explicit cut-off h_c = cutoff_ratio R* [N]."""
-    half = 0.5 * vn * dt
-    film = paper_film_integral(h + half, h - half, p[SHELL_GAP], p[FLOOR_RATIO] * r_eff)
-    return film_impulse_force(film, vn, r_eff, m_eff, dt, p)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def rough_film_force(h, vn, r_eff, m_eff, dt, p):
-    """Film force frozen below h_min = roughness_ratio R* [N]."""
-    half = 0.5 * vn * dt
-    film = rough_film_integral(h + half, h - half, p[SHELL_GAP], p[FLOOR_RATIO] * r_eff)
-    return film_impulse_force(film, vn, r_eff, m_eff, dt, p)
+    y0 = h - u * dt
+    if min(h, y0) >= h0:  # the drift stays beyond the shell
+        return 0.0
+    c = 6.0 * math.pi * p[VISCOSITY] * r_eff * r_eff
+    kappa = m_film / (c * dt)
+    g_h = film_g(rough, h, h0, floor)[0]
+    lo, hi = (y0, h) if u > 0.0 else (h, y0)
+    y = y0 if u > 0.0 else h  # where phi <= 0
+    for _ in range(FILM_SOLVE_ITERATIONS):
+        g, slope = film_g(rough, y, h0, floor)
+        phi = kappa * (y - y0) + g - g_h
+        if phi <= 0.0:
+            lo = max(lo, y)
+        if phi >= 0.0:
+            hi = min(hi, y)
+        if phi == 0.0:
+            break
+        y_new = y - phi / (kappa + slope) if math.isfinite(phi) else lo
+        if not lo < y_new < hi:
+            y_new = 0.5 * (lo + hi)
+        done = abs(y_new - y) <= FILM_SOLVE_TOLERANCE * max(abs(y), floor)
+        y = y_new
+        if done:
+            break
+    # J from whichever side of (1) rounds less at the root: C [G(h) - G(y)] where the film
+    # is weak there (G' < kappa), m~ (y - y0) / dt where it is stiff and y barely moves.
+    g, slope = film_g(rough, y, h0, floor)
+    j = c * (g_h - g) if slope <= kappa else m_film * (y - y0) / dt
+    # The root lies in [y0, h]: J between 0 and m~ u, rounding aside.
+    if u > 0.0:
+        return min(m_film * u, max(0.0, j))
+    return max(m_film * u, min(0.0, j))

@@ -18,7 +18,7 @@ uses the mass column, so it includes the added part.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -46,9 +46,11 @@ def schiller_naumann_cd(re):
 
 
 @njit(cache=True, error_model="numpy")
-def add_still_fluid_forces(force, v, radius, g, rho_f, mu, buoyancy, drag, added_mass):
+def add_still_fluid_forces(force, v, radius, g, rho_f, mu, buoyancy, drag, added_mass,
+                           parts=None):
     """force (n, dim) += buoyancy and/or Schiller-Naumann drag for velocities v (n, dim), and
-    minus the weight of the added mass C_a rho_f V (``added_mass`` = C_a).
+    minus the weight of the added mass C_a rho_f V (``added_mass`` = C_a); ``parts`` (2, n,
+    dim), if given, receives the drag [0] and the buoyancy with the added weight [1] apart.
 
     The drag is written F_d = -3 pi mu d f v with f = C_d Re / 24 (1 + 0.15 Re^0.687, or
     0.44 Re / 24 in the Newton regime), which is finite at rest. It takes three passes
@@ -71,11 +73,38 @@ def add_still_fluid_forces(force, v, radius, g, rho_f, mu, buoyancy, drag, added
         coef = 6.0 * math.pi * mu * r * f[i]
         for a in range(dim):
             force[i, a] -= weight_off * g[a] + coef * v[i, a]
+            if parts is not None:
+                parts[0, i, a] = -coef * v[i, a]
+                parts[1, i, a] = -weight_off * g[a]
 
 
-@dataclass(frozen=True)
+@njit(cache=True, error_model="numpy")
+def parts_power(parts, v, force, mass, h):
+    """(drag, buoyancy) power [W] of the forces ``parts`` (2, n, dim) at velocities v, and
+    the same at the mean velocity of the half kick v -> v + h force / m ([W], h [s])."""
+    p = np.zeros(4)
+    for i in range(v.shape[0]):
+        b = 0.5 * h / mass[i]
+        for a in range(v.shape[1]):
+            v_mid = v[i, a] + b * force[i, a]
+            p[0] += parts[0, i, a] * v[i, a]
+            p[1] += parts[1, i, a] * v[i, a]
+            p[2] += parts[0, i, a] * v_mid
+            p[3] += parts[1, i, a] * v_mid
+    return p
+
+
+@dataclass
 class StillFluid:
-    """Force provider: buoyancy and drag of a fluid at rest (``simulation.ForceProvider``)."""
+    """Force provider: buoyancy and drag of a fluid at rest (``simulation.ForceProvider``).
+
+    Work (for energy budgets): ``work`` holds the work done on the particles by the drag
+    (``drag_work``) and by buoyancy and the added mass's weight taken off
+    (``pressure_work``: the hydrostatic pressure's force) [J]. ``book_work``, called after
+    each step's closing kick, adds dt F . v(t_n+1) for the forces of that step's evaluation:
+    what their two half kicks add to the kinetic energy (velocity Verlet), so the budget
+    closes on them however the forces relax the motion; ``work_ahead`` is the second half
+    kick's part. ``to_dict``/``from_dict`` carry both through a checkpoint."""
 
     density: float  # rho_f [kg/m^3]
     viscosity: float  # mu [Pa s]
@@ -83,10 +112,43 @@ class StillFluid:
     buoyancy: bool = True
     drag: bool = True
     added_mass: float = 0.0  # C_a [-]; the mass column must include it (``with_added_mass``)
+    #: Keep each evaluation's forces apart for ``book_work`` (48 bytes per particle in 3D).
+    track_work: bool = True
+    work: dict = field(default_factory=lambda: {"drag_work": 0.0, "pressure_work": 0.0})
+    #: The part of ``work`` [J] that the next step's opening half kick will do: an energy
+    #: budget at the current time leaves it out (``analysis.energy.energy_row``).
+    work_ahead: dict = field(default_factory=dict)
+    #: The last evaluation's drag and buoyancy per particle (2, n, dim) [N].
+    parts: np.ndarray | None = None
 
     def add(self, state, v, omega, t, force, torque):
+        if self.track_work and (self.parts is None or self.parts.shape[1:] != v.shape):
+            self.parts = np.zeros((2, *v.shape))
         add_still_fluid_forces(force, v, state.radius, self.gravity, self.density,
-                               self.viscosity, self.buoyancy, self.drag, self.added_mass)
+                               self.viscosity, self.buoyancy, self.drag, self.added_mass,
+                               self.parts if self.track_work else None)
+
+    def book_work(self, v: np.ndarray, force: np.ndarray, mass: np.ndarray, dt: float) -> None:
+        """Book the last evaluation's work over its step dt [s] at the velocities v (n, dim)
+        after the closing kick, and in ``work_ahead`` the part of it that the next opening
+        half kick (by the total force [N] over the masses [kg]) will do."""
+        if self.parts is None:
+            return
+        p = parts_power(self.parts, v, force, mass, 0.5 * dt)
+        self.work["drag_work"] += dt * p[0]
+        self.work["pressure_work"] += dt * p[1]
+        self.work_ahead = {"drag_work": 0.5 * dt * p[2], "pressure_work": 0.5 * dt * p[3]}
+
+    def to_dict(self) -> dict:
+        """The provider's evolving state as arrays (for checkpoints)."""
+        keys = ("drag_work", "pressure_work")
+        return {"work": np.array([self.work[k] for k in keys]),
+                "work_ahead": np.array([self.work_ahead.get(k, 0.0) for k in keys])}
+
+    def from_dict(self, d: dict) -> None:
+        keys = ("drag_work", "pressure_work")
+        self.work = dict(zip(keys, map(float, np.asarray(d["work"], float))))
+        self.work_ahead = dict(zip(keys, map(float, np.asarray(d["work_ahead"], float))))
 
     def with_added_mass(self, mass: np.ndarray, radius: np.ndarray) -> np.ndarray:
         """Inertial mass [kg]: m + C_a rho_f (4/3) pi r^3."""

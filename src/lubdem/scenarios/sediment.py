@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from lubdem.analysis.clumps import ClumpTracker
-from lubdem.analysis.energy import (BUDGET_TERMS, energy_budget, energy_row,
+from lubdem.analysis.energy import (BUDGET_RESIDUALS, BUDGET_TERMS, energy_budget, energy_row,
                                    potential_energy)
 from lubdem.coupling import terminal_velocity
 from lubdem.coupling.drag import drag_closure, particle_coefficient
@@ -234,8 +234,7 @@ class SedimentScenario(Checkpointed):
             "grains_in_channel": int(p.n),
             "ke_per_particle": et / self.n0,
             "rotational_ke_per_particle": er / self.n0,
-            **{f"budget_{k}": budget[k] for k in (*BUDGET_TERMS, "residual",
-                                                   "relative_residual")},
+            **{f"budget_{k}": budget[k] for k in (*BUDGET_TERMS, *BUDGET_RESIDUALS)},
             "grains_outlet": self.outlet_count,
             "cumulative_ke": self.cumulative_ke,
             "cumulative_rotational_ke": self.cumulative_rotational_ke,
