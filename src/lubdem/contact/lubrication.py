@@ -143,9 +143,12 @@ def film_impulse(rough, h, u, m_film, r_eff, dt, p):
     pair's share of inertia m~, r_eff [m] R*, dt [s]; p the parameter row.
 
     Solved for the end gap y in phi(y) = kappa (y - y0) + G(y) - G(h) = 0, kappa =
-    m~ / (C dt), y0 = h - u dt the end gap without the film: phi rises and is concave, so
-    Newton from the end of the bracket [y0, h] where phi <= 0 approaches the root from one
-    side; a step leaving the bracket bisects instead."""
+    m~ / (C dt), y0 = h - u dt the end gap without the film. phi rises, so the root lies
+    between y0 (phi <= 0 there for u > 0, >= 0 for u < 0) and the explicit estimate
+    y_e = y0 + (G(h) - G(y0)) / kappa (the film's impulse over the unslowed drift; phi has
+    the other sign there), clipped to h. Newton's method from y_e, kept inside that
+    bracket (a step reaching its ends, or a non-finite phi, bisects instead: at the paper
+    model's cut-off G is not concave, and Newton could cycle between the ends)."""
     h0 = p[SHELL_GAP]
     floor = p[FLOOR_RATIO] * r_eff
     if u == 0.0:
@@ -156,8 +159,11 @@ def film_impulse(rough, h, u, m_film, r_eff, dt, p):
     c = 6.0 * math.pi * p[VISCOSITY] * r_eff * r_eff
     kappa = m_film / (c * dt)
     g_h = film_g(rough, h, h0, floor)[0]
-    lo, hi = (y0, h) if u > 0.0 else (h, y0)
-    y = y0 if u > 0.0 else h  # where phi <= 0
+    y = y0 + (g_h - film_g(rough, y0, h0, floor)[0]) / kappa
+    if not math.isfinite(y):  # (G(y0) = -inf: a zero cut-off and a drift to contact)
+        y = h
+    lo, hi = (y0, min(y, h)) if u > 0.0 else (max(y, h), y0)
+    y = min(max(y, lo), hi)
     for _ in range(FILM_SOLVE_ITERATIONS):
         g, slope = film_g(rough, y, h0, floor)
         phi = kappa * (y - y0) + g - g_h
@@ -165,12 +171,15 @@ def film_impulse(rough, h, u, m_film, r_eff, dt, p):
             lo = max(lo, y)
         if phi >= 0.0:
             hi = min(hi, y)
-        if phi == 0.0:
+        tol = FILM_SOLVE_TOLERANCE * max(abs(y), floor)
+        if phi == 0.0 or hi - lo <= tol:
             break
-        y_new = y - phi / (kappa + slope) if math.isfinite(phi) else lo
-        if not lo < y_new < hi:
+        y_new = y - phi / (kappa + slope)
+        if y_new == y:  # converged to rounding
+            break
+        if not (math.isfinite(phi) and lo < y_new < hi):
             y_new = 0.5 * (lo + hi)
-        done = abs(y_new - y) <= FILM_SOLVE_TOLERANCE * max(abs(y), floor)
+        done = abs(y_new - y) <= tol
         y = y_new
         if done:
             break
