@@ -75,6 +75,16 @@ def add_force_and_kick(force, v, i, fx, fy, fz, b, zc, zf):
         v[i, zc] += b * fz
 
 
+@njit(cache=True, inline="always")
+def record_entry(ent, geo, count, k, nx, ny, nz, h, u, w, r_eff):
+    """Entry ``count`` of the films that act: its index k and (normal, gap, speeds, R*);
+    returns the new count."""
+    ent[count] = k
+    geo[count, 0], geo[count, 1], geo[count, 2] = nx, ny, nz
+    geo[count, 3], geo[count, 4], geo[count, 5], geo[count, 6] = h, u, w, r_eff
+    return count + 1
+
+
 @njit(cache=True, error_model="numpy")
 def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs, nwall,
               wall_hist, wall_point, wall_normal, wall_velocity, wall_type, model, params,
@@ -150,10 +160,7 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
             r_eff = radius[i] * radius[j] / (radius[i] + radius[j])
             if film_may_act(film_is_rough(mk), h, u, dt, param_row(params, ti * ntypes + tj),
                             r_eff):
-                ent[count] = k
-                geo[count, 0], geo[count, 1], geo[count, 2] = nx, ny, nz
-                geo[count, 3], geo[count, 4], geo[count, 5], geo[count, 6] = h, u, w, r_eff
-                count += 1
+                count = record_entry(ent, geo, count, k, nx, ny, nz, h, u, w, r_eff)
     for c in range(nlists):
         for e in range(nwall if every else listed_count[c, 1]):
             kw = e if every else wall_listed[wall_chunk_start[c] + e]
@@ -181,10 +188,7 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
             r_eff = radius[i]
             if film_may_act(film_is_rough(mk), h, u, dt, param_row(params, ti * ntypes + tw),
                             r_eff):
-                ent[count] = npairs + kw
-                geo[count, 0], geo[count, 1], geo[count, 2] = nx, ny, nz
-                geo[count, 3], geo[count, 4], geo[count, 5], geo[count, 6] = h, u, w, r_eff
-                count += 1
+                count = record_entry(ent, geo, count, npairs + kw, nx, ny, nz, h, u, w, r_eff)
     if count == 0:
         return 0, max(reach, wall_reach), 0.0, 0.0
     # Each particle's number of films, for the shared inertia m~.
