@@ -35,6 +35,8 @@ def test_every_example_config_runs_a_few_steps(path):
             sim.run_steps(5)
             assert np.all(np.isfinite(sim.state.particles.x)) and sim.state.step == 5
         return
+    if "\nplugins = " in path.read_text():
+        pytest.skip("a plugin's config runs in a process of its own (tests/test_plugins.py)")
     cfg, _ = load_config(path)
     system, state = build(cfg)
     sim = Simulation(system, state)
@@ -107,10 +109,10 @@ def test_second_process_loads_kernels_from_cache(tmp_path):
     code = """
 import numpy as np
 from lubdem.testing import kv_spec, make_sim
-from lubdem.forces import contact_forces
 sim = make_sim(np.array([[0.0, 0, 0], [2.1e-3, 0, 0]]), np.array([[0.1, 0, 0], [0, 0, 0]]))
 sim.step()
-print(sum(contact_forces.stats.cache_hits.values()), sum(contact_forces.stats.cache_misses.values()))
+loop = sim._kernels.contact_forces  # the generated loop of the models in use
+print(sum(loop.stats.cache_hits.values()), sum(loop.stats.cache_misses.values()))
 """
     env = dict(os.environ)
     env.pop("NUMBA_DISABLE_JIT", None)
@@ -138,7 +140,8 @@ def test_lubricated_config_builds_with_shell_range_and_fluid_viscosity():
     from lubdem.contact import lubrication
 
     system, state = build(parse_config(LUBRICATED))
-    row = system.tables.params[0, 1]
+    row = system.tables.film_params[0, 1]
+    assert system.tables.film[0, 1] == lubrication.FILM_ROUGH
     assert row[lubrication.VISCOSITY] == 0.01
     assert row[lubrication.SHELL_GAP] == 4e-5  # particle shell + wall's (none)
     assert system.tables.gap_range[0, 0] == 8e-5  # s_i + s_j

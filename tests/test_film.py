@@ -75,7 +75,7 @@ def test_the_film_impulse_solves_its_implicit_equation():
                           ContactSpec("lubrication_rough", dict(
                               restitution=0.5, collision_time=T_C, wet_friction=0.4)),
                           fluid=Fluid(1.0, 1000.0))
-    p = tuple(tables.flat_params[0])
+    p = tuple(tables.flat_film_params[0])
     r_eff, h0, hm = 0.5 * R, 2 * SHELL, ROUGHNESS * 0.5 * R
     c = 6.0 * math.pi * 1.0 * r_eff**2
     checked = 0
@@ -143,8 +143,8 @@ def sediment_with_a_stronger_pair_film(duration, factor=4.0):
     scenario = scenarios.get(cfg.scenario.kind)(sim, cfg)
     sim.observers.append(scenario.observe)
     sand = 0  # the first material
-    system.tables.params[sand, sand, VISCOSITY] *= factor
-    ratio = (6 * math.pi * system.tables.params[sand, sand, VISCOSITY] * (R / 2) ** 2
+    system.tables.film_params[sand, sand, VISCOSITY] *= factor
+    ratio = (6 * math.pi * system.tables.film_params[sand, sand, VISCOSITY] * (R / 2) ** 2
              * system.dt / (MASS / 2 * ROUGHNESS * R / 2))
     assert ratio == pytest.approx(4.24, rel=0.01)  # the pair film's ratio
     sim.run_steps(sim.steps_for(duration))

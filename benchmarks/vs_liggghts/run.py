@@ -132,6 +132,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import types
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -714,7 +715,12 @@ def profile_case(n: int, steps: int, relax: int, threads: int = 1) -> dict:
              "add_chunks_and_kick_parallel": "sum force buffers + closing half kick, threads",
              "advance_parallel": "half kick, drift, predictor, displacement, threads"}
     for k in names:
-        setattr(simmod, k, timed(k, getattr(simmod, k)))
+        if k != "contact_forces":
+            setattr(simmod, k, timed(k, getattr(simmod, k)))
+    # The contact loop is the generated module's (lubdem.contact.generate): time it there.
+    sim._kernels = types.SimpleNamespace(
+        HIST_SIZE=sim._kernels.HIST_SIZE,
+        contact_forces=timed("contact_forces", sim._kernels.contact_forces))
     pl_cls = type(sim.state.pairs)
     pl_cls.needs_rebuild = timed("needs_rebuild", pl_cls.needs_rebuild)
     names["needs_rebuild"] = "rebuild check"

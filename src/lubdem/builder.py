@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lubdem.config import LUBRICATION_MODELS, Config
+from lubdem.config import Config, film_names, material_properties
 from lubdem.contact.lubrication import DEFAULT_SHELL_RATIO
 from lubdem.coupling import GridFluid, StillFluid
 from lubdem.fluid import Boundaries, FluidSolver, FreeSlip, Grid, Inflow, NoSlip, Outflow, Periodic
@@ -73,7 +73,7 @@ def lubrication_shells(cfg: Config) -> dict[str, float]:
     """Shell thickness s [m] per material: as configured; under a lubrication model, a particle
     material without one gets ``DEFAULT_SHELL_RATIO`` times its smallest radius (the range where
     the lubrication form of the film force holds: docs/theory.md); otherwise 0."""
-    lubricated = any(c.model in LUBRICATION_MODELS
+    lubricated = any(c.model in film_names()
                      for c in [cfg.contact, *(o.contact for o in cfg.contact_override)])
     radii: dict[str, float] = {}
     for g in cfg.particles:
@@ -98,7 +98,8 @@ def build(cfg: Config) -> tuple[System, RunState]:
         cfg = sediment.expand(cfg)
     dim = cfg.run.dim
     shells = lubrication_shells(cfg)
-    materials = [Material(m.name, m.density or 0.0, shells[m.name]) for m in cfg.materials]
+    materials = [Material(m.name, m.density or 0.0, shells[m.name],
+                          material_properties(cfg, m.name)) for m in cfg.materials]
     index = {m.name: i for i, m in enumerate(materials)}
     overrides = {tuple(o.materials): contact_spec(o.contact) for o in cfg.contact_override}
     fluid = Fluid(cfg.fluid.viscosity, cfg.fluid.density) if cfg.fluid else None

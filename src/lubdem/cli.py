@@ -204,6 +204,11 @@ def main(argv: list[str] | None = None) -> int:
     snap.add_argument("run_dir", help="run directory (holding run.h5)")
     snap.add_argument("--out", required=True, help="PNG file to write")
     snap.add_argument("--frame", type=int, default=-1, help="frame number (default: last)")
+    mod = sub.add_parser("models", help="list the contact models (lubdem's and the plugins')")
+    mod.add_argument("--plugins", nargs="*", default=[], metavar="PLUGIN",
+                     help="also load these plugins (.py files or module names)")
+    mod.add_argument("--markdown", action="store_true", help="the reference page, as "
+                     "docs/contact-models.md")
     args = parser.parse_args(argv)
     if args.version:
         from lubdem import __version__
@@ -218,6 +223,16 @@ def main(argv: list[str] | None = None) -> int:
         return _plot(args)
     if args.command == "reproduce":
         return _reproduce(args)
+    if args.command == "models":
+        from lubdem.contact import reference, registry
+
+        try:
+            registry.load_plugins(args.plugins, Path.cwd())
+        except (ValueError, ImportError, TypeError, SyntaxError) as exc:
+            print(f"lubdem: error: plugins: {exc}", file=sys.stderr)
+            return 2
+        print(reference.markdown() if args.markdown else reference.summary() + "\n", end="")
+        return 0
     if args.command == "snapshot":
         run_h5 = Path(args.run_dir) / "run.h5"
         if not run_h5.is_file():

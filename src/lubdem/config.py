@@ -12,8 +12,10 @@ import typing
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import (BaseModel, ConfigDict, Field, ValidationError, field_validator,
-                      model_validator)
+from pydantic import (BaseModel, ConfigDict, Field, ValidationError, create_model,
+                      field_validator, model_validator)
+
+from lubdem.contact import registry
 
 Vec = Annotated[list[float], Field(min_length=2, max_length=3)]
 PosFloat = Annotated[float, Field(gt=0)]
@@ -72,7 +74,10 @@ class DomainConfig(_Strict):
         return self
 
 
-class MaterialConfig(_Strict):
+class _MaterialBase(_Strict):
+    """A material; the contact models' material parameters (e.g. ``youngs_modulus``) are
+    added to it from the registry (``material_class``)."""
+
     name: str
     density: PosFloat | None = None  # [kg/m^3]; needed by particle materials only
     #: shell thickness s [m]; default under a lubrication model: 0.1 x the smallest radius of
@@ -161,57 +166,65 @@ class FluidConfig(_Strict):
         return self
 
 
-# -- contact models ----------------------------------------------------------------------------
-class _SolidContact(_Strict):
-    """The Kelvin-Voigt solid contact shared by the dry and the lubricated models."""
+# -- contact models: derived from the registry (lubdem.contact.registry) --------------------------
+def _field(param):
+    """(type, default) of a declared ``Parameter`` for pydantic."""
+    tp = Annotated[float, Field(**param.bounds(), description=f"{param.doc} [{param.unit}]")]
+    if param.required:
+        return tp, ...
+    if param.default is None:
+        return tp | None, None
+    return tp, param.default
 
-    restitution: Annotated[float, Field(gt=0, le=1)]  # dry restitution e_d [-]
-    stiffness: PosFloat | None = None  # k_n [N/m]
-    collision_time: PosFloat | None = None  # t_c [s] (k_n then derived per pair)
-    tangential_stiffness_ratio: PosFloat = 2.0 / 7.0  # k_t / k_n [-]
-    tangential_damping_ratio: Annotated[float, Field(ge=0, le=1)] = 0.0  # [-]
 
-    @model_validator(mode="after")
-    def _one_stiffness(self):
-        if (self.stiffness is None) == (self.collision_time is None):
-            raise ValueError("give exactly one of stiffness [N/m] or collision_time [s]")
+def _check_validator(check):
+    def run(self):
+        check(self.model_dump())
         return self
+    return {"_check": model_validator(mode="after")(run)}
 
 
-class KelvinVoigtConfig(_SolidContact):
-    """Linear spring-dashpot with Coulomb friction (see lubdem.contact.kelvin_voigt)."""
-
-    model: Literal["kelvin_voigt"]
-    friction: Annotated[float, Field(ge=0)] = 0.5  # Coulomb coefficient [-]
-
-
-class _LubricationBase(_SolidContact):
-    wet_friction: Annotated[float, Field(ge=0)]  # Coulomb coefficient in fluid [-]
-
-
-class LubricationPaperConfig(_LubricationBase):
-    """Squeeze-film force with an explicit cut-off h_c (see lubdem.contact.lubrication)."""
-
-    model: Literal["lubrication_paper"]
-    cutoff_ratio: Annotated[float, Field(ge=0, lt=1)] = 1e-3  # h_c / R* [-]
-
-
-class LubricationRoughConfig(_LubricationBase):
-    """Squeeze-film force frozen below the roughness length (lubdem.contact.lubrication)."""
-
-    model: Literal["lubrication_rough"]
-    roughness_ratio: Annotated[float, Field(gt=0, lt=1)] = 1e-3  # h_min / R* [-]
+def _contact_class(solid, film=None):
+    """The strict config class of ``model = solid.name``, or of ``model = film.name`` on
+    ``solid = solid.name``."""
+    fields = {}
+    for param in solid.parameters:
+        if film is not None and param.name == solid.friction_key:  # (required: wet != dry)
+            fields["wet_friction"] = (Annotated[float, Field(ge=0, description=(
+                "Coulomb friction coefficient in the fluid [-]"))], ...)
+        else:
+            fields[param.name] = _field(param)
+    if film is None:
+        fields["model"] = (Literal[solid.name], ...)
+        cls_name = f"{solid.name.title().replace('_', '')}Config"
+    else:
+        fields["model"] = (Literal[film.name], ...)
+        fields["solid"] = (Literal[solid.name], ...)
+        fields[film.floor.name] = _field(film.floor)
+        cls_name = f"{film.name.title().replace('_', '')}On{solid.name.title().replace('_', '')}Config"
+    validators = _check_validator(solid.check) if solid.check else {}
+    return create_model(cls_name, __base__=_Strict, __validators__=validators,
+                        __doc__=(film.doc if film else solid.doc.split(chr(10))[0]), **fields)
 
 
-LUBRICATION_MODELS = ("lubrication_paper", "lubrication_rough")
+def _contact_union(solids, films):
+    members = [_contact_class(m) for m in solids]
+    for film in films:
+        on = [_contact_class(m, film) for m in solids]
+        members.append(Annotated[Union[tuple(on)], Field(discriminator="solid")]
+                       if len(on) > 1 else on[0])
+    return Annotated[Union[tuple(members)], Field(discriminator="model")]
 
-ContactConfig = Annotated[Union[KelvinVoigtConfig, LubricationPaperConfig,
-                                LubricationRoughConfig], Field(discriminator="model")]
+
+def film_names() -> set[str]:
+    return {f.name for f in registry.films()}
 
 
-class ContactOverride(_Strict):
-    materials: Annotated[list[str], Field(min_length=2, max_length=2)]
-    contact: ContactConfig
+def _default_solid(value):
+    """A film's table without ``solid`` acts on the default solid model."""
+    if isinstance(value, dict) and value.get("model") in film_names() and "solid" not in value:
+        return {**value, "solid": registry.DEFAULT_SOLID}
+    return value
 
 
 # -- geometry ----------------------------------------------------------------------------------
@@ -339,15 +352,34 @@ SELF_PLACING = ("drop_test", "sediment_transport")
 
 
 class Config(_Strict):
+    """A run's config. ``materials``, ``contact`` and ``contact_override`` are typed from the
+    contact-model registry by ``config_class`` (the class ``parse_config`` validates with)."""
+
+    #: contact-model plugins to load first: .py files (relative to the config's folder) or
+    #: module names (docs/adding-a-contact-model.md)
+    plugins: list[str] = []
     run: RunConfig
     domain: DomainConfig | None = None
-    materials: Annotated[list[MaterialConfig], Field(min_length=1)]
+    materials: Annotated[list[_MaterialBase], Field(min_length=1)]
     fluid: FluidConfig | None = None
-    contact: ContactConfig
-    contact_override: list[ContactOverride] = []
+    contact: object
+    contact_override: list = []
     walls: list[WallConfig] = []
     particles: list[ParticleGroupConfig] = []
     scenario: AnyScenario = ScenarioConfig()
+
+    @field_validator("contact", mode="before")
+    @classmethod
+    def _contact_solid(cls, value):
+        return _default_solid(value)
+
+    @field_validator("contact_override", mode="before")
+    @classmethod
+    def _override_solid(cls, value):
+        if isinstance(value, list):
+            return [{**o, "contact": _default_solid(o["contact"])}
+                    if isinstance(o, dict) and "contact" in o else o for o in value]
+        return value
 
     @field_validator("scenario", mode="before")
     @classmethod
@@ -402,7 +434,7 @@ class Config(_Strict):
         if self.domain and self.domain.wall_material:
             need(self.domain.wall_material, "domain.wall_material")
         lubricated = [c.model for c in [self.contact, *(o.contact for o in self.contact_override)]
-                      if c.model in LUBRICATION_MODELS]
+                      if c.model in film_names()]
         if lubricated and self.fluid is None:
             raise ValueError(f"contact model '{lubricated[0]}' needs a [fluid] section "
                              "(viscosity [Pa s], density [kg/m^3])")
@@ -427,6 +459,39 @@ class Config(_Strict):
             if len(vec) != dim:
                 raise ValueError(f"{where} has {len(vec)} components; run.dim = {dim} needs {dim}")
         return self
+
+
+_CLASSES: dict[tuple, type] = {}
+
+
+def config_class(models=None) -> type[Config]:
+    """``Config`` with ``materials``, ``contact`` and ``contact_override`` typed from the
+    registered contact models (each model's keys, ranges and checks; its material
+    parameters in ``[[materials]]``)."""
+    models = registry.models() if models is None else models
+    key = tuple(id(m) for m in models)
+    if key not in _CLASSES:
+        union = _contact_union(models, registry.films())
+        material_params = {}
+        for m in models:
+            for param in m.material_parameters:
+                material_params.setdefault(param.name, _field(param))
+        material = create_model("MaterialConfig", __base__=_MaterialBase, **material_params)
+        override = create_model("ContactOverride", __base__=_Strict,
+                                materials=(Annotated[list[str], Field(min_length=2,
+                                                                      max_length=2)], ...),
+                                contact=(union, ...))
+        _CLASSES[key] = create_model(
+            "Config", __base__=Config,
+            materials=(Annotated[list[material], Field(min_length=1)], ...),
+            contact=(union, ...), contact_override=(list[override], []))
+    return _CLASSES[key]
+
+
+def material_properties(cfg: Config, name: str) -> dict:
+    """The contact models' material parameters of material ``name`` (None where not given)."""
+    mat = next(m for m in cfg.materials if m.name == name)
+    return {k: v for k, v in mat.model_dump().items() if k not in _MaterialBase.model_fields}
 
 
 def _vectors(cfg: Config):
@@ -455,12 +520,30 @@ def _vectors(cfg: Config):
 
 
 # -- loading and error messages ------------------------------------------------------------------
-def parse_config(data: dict) -> Config:
-    """Validate a config mapping (as read from TOML); raises ConfigError."""
+def parse_config(data: dict, base_dir: str | Path | None = None) -> Config:
+    """Validate a config mapping (as read from TOML); raises ConfigError. Its ``plugins``
+    are loaded first (files relative to ``base_dir``, default the working directory)."""
+    plugins = data.get("plugins", []) if isinstance(data, dict) else []
+    if not (isinstance(plugins, list) and all(isinstance(p, str) for p in plugins)):
+        raise ConfigError(f"plugins = {plugins!r}: give a list of .py files or module names")
+    plugins = resolve_plugins(plugins, base_dir)
     try:
-        return Config.model_validate(data)
+        registry.load_plugins(plugins)
+    except (ValueError, ImportError, TypeError, SyntaxError) as exc:
+        raise ConfigError(f"plugins: {exc}") from None
+    cls = config_class()
+    try:
+        cfg = cls.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(_one_line(exc, data)) from None
+        raise ConfigError(_one_line(exc, data, cls)) from None
+    cfg.plugins = plugins  # absolute: a restart or a sweep's worker finds them from anywhere
+    return cfg
+
+
+def resolve_plugins(plugins: list[str], base_dir: str | Path | None) -> list[str]:
+    """The plugins with each .py file's path made absolute (relative to ``base_dir``)."""
+    base = Path(base_dir) if base_dir is not None else Path.cwd()
+    return [str((base / p).resolve()) if p.endswith(".py") else p for p in plugins]
 
 
 def load_config(path: str | Path) -> tuple[Config, str]:
@@ -476,16 +559,16 @@ def load_config(path: str | Path) -> tuple[Config, str]:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: invalid TOML: {exc}") from None
-    return parse_config(data), text
+    return parse_config(data, path.parent), text
 
 
-def _one_line(exc: ValidationError, data: dict) -> str:
+def _one_line(exc: ValidationError, data: dict, cls: type) -> str:
     """The first (root-cause) error as one printable line."""
-    text = _first_error(exc, data)
+    text = _first_error(exc, data, cls)
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
-def _first_error(exc: ValidationError, data: dict) -> str:
+def _first_error(exc: ValidationError, data: dict, cls: type) -> str:
     errors = exc.errors(include_url=False)
     # A misspelt key also shows up as a missing one: report the unknown key, the root cause.
     err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
@@ -493,7 +576,7 @@ def _first_error(exc: ValidationError, data: dict) -> str:
     key = _dotted(loc) or "(top level)"
     more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
     if err["type"] == "extra_forbidden":
-        allowed = _allowed_keys(err["loc"][:-1])
+        allowed = _allowed_keys(cls, err["loc"][:-1])
         hint = f"; allowed keys here: {', '.join(allowed)}" if allowed else ""
         return f"unknown key '{key}'{hint}{more}"
     if err["type"] == "missing":
@@ -510,12 +593,13 @@ def _first_error(exc: ValidationError, data: dict) -> str:
     return f"{key} = {err.get('input')!r}: {msg}{more}"
 
 
-_TAGS = {"kelvin_voigt", "lubrication_paper", "lubrication_rough", "plane", "box",
-         "granular", "collision", "drop_test", "sediment_transport"}
+_TAGS = {"plane", "box", "granular", "collision", "drop_test", "sediment_transport"}
+#: Fields whose literal values tag the members of a union.
+_TAG_FIELDS = ("model", "kind", "solid")
 
 
 def _is_tag(p) -> bool:
-    return isinstance(p, str) and p in _TAGS
+    return isinstance(p, str) and (p in _TAGS or p in registry.names())
 
 
 def _dotted(loc) -> str:
@@ -525,9 +609,9 @@ def _dotted(loc) -> str:
     return out
 
 
-def _allowed_keys(loc) -> list[str]:
+def _allowed_keys(cls: type, loc) -> list[str]:
     """Field names of the config class that the location ``loc`` points into."""
-    tp: object = Config
+    tp: object = cls
     for p in loc:
         tp = _unwrap(tp, p)
         if tp is None:
@@ -543,13 +627,11 @@ def _unwrap(tp, step):
         if origin is Annotated:
             tp = typing.get_args(tp)[0]
         elif origin in (Union, getattr(__import__("types"), "UnionType")):
-            args = [a for a in typing.get_args(tp) if a is not type(None)]
+            args = _leaves(tp)
             if isinstance(step, str):
-                for a in args:
-                    fields = getattr(a, "model_fields", {})
-                    tag = fields.get("model") or fields.get("kind")
-                    if tag is not None and step in typing.get_args(tag.annotation):
-                        return a
+                tagged = [a for a in args if step in _tags(a)]
+                if tagged:  # (several: a film's classes, one per solid; the next tag picks)
+                    return tagged[0] if len(tagged) == 1 else Union[tuple(tagged)]
             tp = args[0]
         elif origin is list and isinstance(step, int):
             return typing.get_args(tp)[0]
@@ -560,3 +642,19 @@ def _unwrap(tp, step):
     if isinstance(tp, type) and issubclass(tp, BaseModel) and step in tp.model_fields:
         return tp.model_fields[step].annotation
     return None
+
+
+def _leaves(tp) -> list:
+    """The members of a (possibly nested, annotated) union, None left out."""
+    origin = typing.get_origin(tp)
+    if origin is Annotated:
+        return _leaves(typing.get_args(tp)[0])
+    if origin in (Union, getattr(__import__("types"), "UnionType")):
+        return [leaf for a in typing.get_args(tp) if a is not type(None) for leaf in _leaves(a)]
+    return [tp]
+
+
+def _tags(cls) -> set:
+    fields = getattr(cls, "model_fields", {})
+    return {v for name in _TAG_FIELDS if name in fields
+            for v in typing.get_args(fields[name].annotation)}

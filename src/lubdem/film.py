@@ -18,7 +18,7 @@ result does not depend on the thread count:
 
 Contact geometry as in ``forces``: n from i to j, h = |x_j - x_i| - r_i - r_j; for a wall,
 n = -normal and h the distance to the plane minus the radius. The film impulse goes into the
-pair's history slot FILM_SLOT; the pass returns the films' loss for the energy budget.
+pair's last history slot; the pass returns the films' loss for the energy budget.
 """
 
 from __future__ import annotations
@@ -28,9 +28,14 @@ import math
 import numpy as np
 from numba import njit
 
-from lubdem.contact.dispatch import FILM_SLOT, film_is_rough, has_film, param_row
-from lubdem.contact.lubrication import FLOOR_RATIO, SHELL_GAP, film_impulse
+from lubdem.contact.lubrication import FILM_ROUGH, FLOOR_RATIO, NO_FILM, SHELL_GAP, film_impulse
 from lubdem.forces import loop_geometry
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def film_row(film_params, pt):
+    """Row ``pt`` of the (n_pair_types, FILM_ROW) film table as a tuple."""
+    return film_params[pt, 0], film_params[pt, 1], film_params[pt, 2]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -87,14 +92,15 @@ def record_entry(ent, geo, count, k, nx, ny, nz, h, u, w, r_eff):
 
 @njit(cache=True, error_model="numpy")
 def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs, nwall,
-              wall_hist, wall_point, wall_normal, wall_velocity, wall_type, model, params,
+              wall_hist, wall_point, wall_normal, wall_velocity, wall_type, film, film_params,
               gap_range, box_len, dt, kick, listed, wall_listed, listed_count, chunk_start,
               wall_chunk_start, listed_band, mass_min):
-    """Film impulses of the step (module doc) into ``hist``/``wall_hist`` [:, FILM_SLOT]
-    [N s], their forces J/dt into ``force`` [N] and, with ``kick`` [s] > 0, their closing half
-    kick into v [m/s]; ``gap_range`` the type pairs' shell gaps h_0 [m]; ``mass_min`` [kg]
-    the lightest particle's mass (or less). The contact loop has
-    set every entry's FILM_SLOT to 0 in this evaluation.
+    """Film impulses of the step (module doc) into the last history slot of ``hist``/
+    ``wall_hist`` [N s], their forces J/dt into ``force`` [N] and, with ``kick`` [s] > 0,
+    their closing half kick into v [m/s]; ``film`` (nt, nt) the film of each pair type
+    (``lubrication.NO_FILM``, ...) and ``film_params`` (nt * nt, FILM_ROW) its rows;
+    ``gap_range`` the type pairs' reach [m]; ``mass_min`` [kg] the lightest particle's mass (or
+    less). The contact loop has set every entry's film slot to 0 in this evaluation.
 
     ``listed``/``wall_listed``: the entries the contact loop found with a gap in
     (-b, max h_0 + b), b = ``listed_band`` [m], chunk c's from ``chunk_start[c]`` and
@@ -110,7 +116,8 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
     ``lubdem.integrate``). The part ahead is the next step's opening half kick's share, which
     a budget taken at t_n+1 leaves out. With ``kick`` = 0 both are meaningless."""
     zc, zf, lx, ly, lz, ix, iy, iz = loop_geometry(x.shape[1], box_len)
-    ntypes = model.shape[0]
+    ntypes = film.shape[0]
+    film_slot = hist.shape[1] - 1
     half = 0.5 * dt
     reach, wall_reach = drift_bound(v, force, mass_min, wall_velocity, dt)
     every = max(reach, wall_reach) > listed_band  # the lists may have missed some
@@ -134,8 +141,8 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
             j = pairs[k, 1]
             ti = ptype[i]
             tj = ptype[j]
-            mk = model[ti, tj]
-            if not has_film(mk):
+            fk = film[ti, tj]
+            if fk == NO_FILM:
                 continue
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
@@ -158,7 +165,7 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
             uz = wz + (ai * force[i, zc] - aj * force[j, zc]) * zf
             u = ux * nx + uy * ny + uz * nz
             r_eff = radius[i] * radius[j] / (radius[i] + radius[j])
-            if film_may_act(film_is_rough(mk), h, u, dt, param_row(params, ti * ntypes + tj),
+            if film_may_act(fk == FILM_ROUGH, h, u, dt, film_row(film_params, ti * ntypes + tj),
                             r_eff):
                 count = record_entry(ent, geo, count, k, nx, ny, nz, h, u, w, r_eff)
     for c in range(nlists):
@@ -168,8 +175,8 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
             wl = wall_pairs[kw, 1]
             ti = ptype[i]
             tw = wall_type[wl]
-            mk = model[ti, tw]
-            if not has_film(mk):
+            fk = film[ti, tw]
+            if fk == NO_FILM:
                 continue
             px = x[i, 0] - wall_point[wl, 0]
             py = x[i, 1] - wall_point[wl, 1]
@@ -186,7 +193,7 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
             u = w + half / mass[i] * (force[i, 0] * nx + force[i, 1] * ny
                                       + force[i, zc] * zf * nz)
             r_eff = radius[i]
-            if film_may_act(film_is_rough(mk), h, u, dt, param_row(params, ti * ntypes + tw),
+            if film_may_act(fk == FILM_ROUGH, h, u, dt, film_row(film_params, ti * ntypes + tw),
                             r_eff):
                 count = record_entry(ent, geo, count, npairs + kw, nx, ny, nz, h, u, w, r_eff)
     if count == 0:
@@ -213,8 +220,8 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
             ti, tj = ptype[i], wall_type[wl]
             inv_share = films[i] / mass[i]
         m_film = 1.0 / inv_share
-        jk = film_impulse(film_is_rough(model[ti, tj]), geo[e, 3], geo[e, 4], m_film,
-                          geo[e, 6], dt, param_row(params, ti * ntypes + tj))
+        jk = film_impulse(film[ti, tj] == FILM_ROUGH, geo[e, 3], geo[e, 4], m_film,
+                          geo[e, 6], dt, film_row(film_params, ti * ntypes + tj))
         # Between 0 and 2 m~ w: the booked loss J v_n(t_n+1) >= 0 (lubrication.py).
         bound = 2.0 * m_film * geo[e, 5]
         jf[e] = min(jk, max(bound, 0.0)) if jk > 0.0 else max(jk, min(bound, 0.0))
@@ -225,11 +232,11 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
         fx, fy, fz = jk / dt * geo[e, 0], jk / dt * geo[e, 1], jk / dt * geo[e, 2]
         if k < npairs:
             i, j = pairs[k, 0], pairs[k, 1]
-            hist[k, FILM_SLOT] = jk
+            hist[k, film_slot] = jk
             add_force_and_kick(force, v, j, fx, fy, fz, kick / mass[j], zc, zf)
         else:
             i = wall_pairs[k - npairs, 0]
-            wall_hist[k - npairs, FILM_SLOT] = jk
+            wall_hist[k - npairs, film_slot] = jk
         add_force_and_kick(force, v, i, -fx, -fy, -fz, kick / mass[i], zc, zf)
     loss = 0.0
     ahead = 0.0

@@ -8,12 +8,12 @@ except what depends on the pair's own radii and masses.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from lubdem.contact import registry
-from lubdem.contact.dispatch import PARAM_SLOTS
+from lubdem.contact import generate, lubrication, registry
+from lubdem.contact.model import Contact, PairContext
 
 
 @dataclass(frozen=True)
@@ -21,6 +21,8 @@ class Material:
     name: str
     density: float  # [kg/m^3]; unused for walls
     lubrication_shell: float = 0.0  # thickness s of the surface's lubrication shell [m]
+    #: the values of the models' material parameters (e.g. youngs_modulus [Pa]), by name
+    properties: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -43,15 +45,30 @@ class ContactSpec:
 class ContactTables:
     """Dense per-pair-type tables passed to the kernels."""
 
-    model: np.ndarray  # (nt, nt) int32 model id
-    params: np.ndarray  # (nt, nt, PARAM_SLOTS) float64 parameter rows
+    model: np.ndarray  # (nt, nt) int32 id of the solid model (``registry.models()`` order)
+    params: np.ndarray  # (nt, nt, PARAM_SLOTS) float64 the solid model's parameter rows
+    film: np.ndarray  # (nt, nt) int32 the film (``lubrication.NO_FILM``, FILM_PAPER, ...)
+    film_params: np.ndarray  # (nt, nt, lubrication.FILM_ROW) float64 the film's rows
     gap_range: np.ndarray  # (nt, nt) float64: the law acts for gap h < gap_range [m]
-    names: list[list[str]]  # model name per pair type, for reports
+    contacts: list[list[Contact]]  # the contact (solid model, film) per pair type
+
+    @property
+    def names(self) -> list[list[str]]:
+        """The config's model name per pair type, for reports."""
+        return [[c.name for c in row] for row in self.contacts]
 
     @property
     def flat_params(self) -> np.ndarray:
         """Parameter rows as (nt * nt, PARAM_SLOTS), row ti * nt + tj (what the kernels read)."""
         return self.params.reshape(-1, self.params.shape[-1])
+
+    @property
+    def flat_film_params(self) -> np.ndarray:
+        return self.film_params.reshape(-1, self.film_params.shape[-1])
+
+    @property
+    def has_film(self) -> bool:
+        return bool((self.film != lubrication.NO_FILM).any())
 
     @property
     def max_gap_range(self) -> float:
@@ -62,7 +79,8 @@ def build_tables(materials: list[Material], default: ContactSpec,
                  overrides: dict[tuple[str, str], ContactSpec] | None = None,
                  fluid: Fluid | None = None) -> ContactTables:
     """Tables for all material pairs: ``default`` unless a pair has an override. Each row
-    may use the fluid's properties and the pair's shell gap s_i + s_j."""
+    may use the fluid's properties, the pair's shell gap s_i + s_j and the two materials'
+    parameters (``model.PairContext``)."""
     index = {m.name: i for i, m in enumerate(materials)}
     nt = len(materials)
     specs = [[default] * nt for _ in range(nt)]
@@ -72,35 +90,33 @@ def build_tables(materials: list[Material], default: ContactSpec,
                 raise ValueError(f"contact pair names unknown material '{name}'")
         specs[index[a]][index[b]] = spec
         specs[index[b]][index[a]] = spec
-    rows = [[None] * nt for _ in range(nt)]
+    lay = generate.layout()
+    tables = ContactTables(
+        model=np.zeros((nt, nt), np.int32), params=np.zeros((nt, nt, lay.param_slots)),
+        film=np.zeros((nt, nt), np.int32), film_params=np.zeros((nt, nt, lubrication.FILM_ROW)),
+        gap_range=np.zeros((nt, nt)), contacts=[[None] * nt for _ in range(nt)])
     for i in range(nt):
         for j in range(nt):
-            model = registry.get(specs[i][j].model)
-            context = registry.PairContext(
+            res = registry.resolve(specs[i][j].model, specs[i][j].params)
+            mi, mj = materials[i], materials[j]
+            context = PairContext(
                 viscosity=fluid.viscosity if fluid else None,
                 fluid_density=fluid.density if fluid else None,
-                shell_gap=materials[i].lubrication_shell + materials[j].lubrication_shell)
-            rows[i][j] = (model, model.build_row(context=context, **specs[i][j].params))
-    for row in rows:
-        for model, r in row:
-            if r.size > PARAM_SLOTS:
-                raise ValueError(f"model '{model.name}' has {r.size} parameters; the kernels "
-                                 f"take at most PARAM_SLOTS = {PARAM_SLOTS}")
-    tables = ContactTables(
-        model=np.zeros((nt, nt), np.int32),
-        params=np.zeros((nt, nt, PARAM_SLOTS)),
-        gap_range=np.zeros((nt, nt)),
-        names=[[rows[i][j][0].name for j in range(nt)] for i in range(nt)],
-    )
-    for i in range(nt):
-        for j in range(nt):
-            model, row = rows[i][j]
-            tables.model[i, j] = model.model_id
+                shell_gap=mi.lubrication_shell + mj.lubrication_shell,
+                materials=(mi.properties, mj.properties), material_names=(mi.name, mj.name))
+            solid = res.contact.solid
+            row = solid.make_row(context, res.solid_values)
+            tables.model[i, j] = registry.model_id(solid)
             tables.params[i, j, : row.size] = row
-            tables.gap_range[i, j] = model.interaction_range(row)
+            tables.gap_range[i, j] = solid.interaction_range(row)
+            if res.contact.film is not None:
+                frow = lubrication.film_row(context, res.floor_ratio)
+                tables.film[i, j] = res.contact.film.kind
+                tables.film_params[i, j] = frow
+                tables.gap_range[i, j] = max(tables.gap_range[i, j], frow[lubrication.SHELL_GAP])
+            tables.contacts[i][j] = res.contact
     return tables
 
 
-def collision_time(tables: ContactTables, ti: int, tj: int, m_eff: float) -> float:
-    model = registry.get(tables.names[ti][tj])
-    return model.collision_time(tables.params[ti, tj], m_eff)
+def collision_time(tables: ContactTables, ti: int, tj: int, m_eff: float, r_eff: float) -> float:
+    return tables.contacts[ti][tj].solid.collision_time(tables.params[ti, tj], m_eff, r_eff)

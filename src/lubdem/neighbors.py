@@ -22,7 +22,6 @@ import math
 import numpy as np
 from numba import njit
 
-from lubdem.contact import HIST_SIZE
 
 
 @njit(cache=True, inline="always")
@@ -261,7 +260,7 @@ class PairList:
 
     pairs: np.ndarray  # (cap, 2) int32 row indices, lower id first
     npairs: int
-    hist: np.ndarray  # (cap, HIST_SIZE) float64 history
+    hist: np.ndarray  # (cap, HIST_SIZE) float64 history (``generate.Layout``; the film's last)
     x_ref: np.ndarray  # (n, dim) positions at the last build [m]
     skin: float  # [m]
     builds: int = 0
@@ -271,10 +270,26 @@ class PairList:
     wall_ref: np.ndarray = None  # (n_walls, 3) wall points at the last build [m]
 
     @classmethod
-    def empty(cls, dim: int, skin: float) -> "PairList":
-        return cls(np.zeros((0, 2), np.int32), 0, np.zeros((0, HIST_SIZE)), np.zeros((0, dim)),
-                   skin, 0, np.zeros((0, 2), np.int32), 0, np.zeros((0, HIST_SIZE)),
+    def empty(cls, dim: int, skin: float, hist_size: int = 1) -> "PairList":
+        return cls(np.zeros((0, 2), np.int32), 0, np.zeros((0, hist_size)), np.zeros((0, dim)),
+                   skin, 0, np.zeros((0, 2), np.int32), 0, np.zeros((0, hist_size)),
                    np.zeros((0, 3)))
+
+    def fit_history(self, hist_size: int) -> None:
+        """Widen or narrow the history rows to ``hist_size`` slots (the registered models'
+        layout), keeping the laws' slots first and the film's slot last."""
+        def fit(h):
+            if h.shape[1] == hist_size:
+                return h
+            out = np.zeros((h.shape[0], hist_size))
+            keep = min(h.shape[1], hist_size) - 1
+            if np.any(h[:, keep:-1]):
+                raise ValueError(f"pair history holds {h.shape[1]} slots in use; the "
+                                 f"registered contact models take {hist_size}")
+            out[:, :keep] = h[:, :keep]
+            out[:, -1] = h[:, -1]
+            return out
+        self.hist, self.wall_hist = fit(self.hist), fit(self.wall_hist)
 
     def needs_rebuild(self, max_disp_sq: float, wall_point: np.ndarray,
                       wall_normal: np.ndarray, margin: float = 1.0) -> bool:
@@ -310,13 +325,13 @@ class PairList:
         pairs, npairs = _fill_sized(
             build_pair_list, (x, radius, ptype, ids, gap_range, self.skin, lo, cell_size, ncell,
                               box_len), max(self.pairs.shape[0], 8 * n, 16))
-        hist = np.zeros((pairs.shape[0], HIST_SIZE))
+        hist = np.zeros((pairs.shape[0], self.hist.shape[1]))
         _carry_history(old_keys, old_rows, self.hist, pair_keys(ids, pairs[:npairs]), hist)
         wpairs, nwall = _fill_sized(
             build_wall_list, (x, radius, ptype, wall_point, wall_normal,
                               np.asarray(wall_type, np.int32), gap_range, self.skin),
             max(self.wall_pairs.shape[0], n, 16))
-        whist = np.zeros((wpairs.shape[0], HIST_SIZE))
+        whist = np.zeros((wpairs.shape[0], self.hist.shape[1]))
         _carry_history(old_wkeys, old_wrows, self.wall_hist, wall_keys(ids, wpairs[:nwall],
                                                                         n_walls), whist)
         self.pairs, self.npairs, self.hist = pairs, npairs, hist

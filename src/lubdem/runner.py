@@ -218,6 +218,7 @@ class _Run:
             "wall_time": self.wall_time(),
             "threads": sim.system.threads,
             "energy_start": self.energy_start,
+            "plugins": self.cfg.plugins,  # absolute paths (config.resolve_plugins)
         }
         arrays = sim.state.to_dict()
         arrays.update(provider_arrays(sim.system.providers))
@@ -347,6 +348,8 @@ def restart_run(out_dir: str | Path, *, progress: bool = False) -> dict:
         data = tomllib.loads(config_text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{out / CHECKPOINT}: its config is not valid TOML: {exc}") from None
+    if meta.get("plugins"):  # the plugins as first resolved (relative to the config's folder)
+        data["plugins"] = meta["plugins"]
     cfg = parse_config(data)
     cfg.run.threads = meta["threads"]  # as run, even if set by `lubdem run --threads`
     system, _ = build(cfg)

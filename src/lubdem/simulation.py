@@ -16,10 +16,10 @@ import numba
 import numpy as np
 
 from lubdem import health
-from lubdem.contact.dispatch import LUBRICATION_PAPER, LUBRICATION_ROUGH
+from lubdem.contact import generate, registry
 from lubdem.film import film_pass
 from lubdem.forces import (DIAG_NAMES, NDIAG, add_chunks_and_kick, add_chunks_and_kick_parallel,
-                           chunk_bounds, chunk_reach, chunk_rows, contact_forces)
+                           chunk_bounds, chunk_reach, chunk_rows)
 from lubdem.integrate import (add_acceleration, add_acceleration_parallel, advance,
                               advance_parallel)
 from lubdem.materials import ContactTables, collision_time
@@ -81,7 +81,7 @@ class System:
     def has_film(self) -> bool:
         """Whether a lubricated model acts between any pair of types: its films act in a
         pass of their own (``lubdem.film``), which also books their loss."""
-        return bool(np.isin(self.tables.model, (LUBRICATION_PAPER, LUBRICATION_ROUGH)).any())
+        return self.tables.has_film
 
     @property
     def gravity(self) -> np.ndarray:
@@ -174,13 +174,17 @@ def automatic_time_step(particles: ParticleState, walls: Walls, tables: ContactT
                         steps_per_collision: float) -> float:
     """dt = (shortest collision time among the pair types present) / steps_per_collision."""
     types = np.unique(particles.type)
-    m_min = {t: particles.mass[particles.type == t].min() for t in types}
+    lightest = {t: np.flatnonzero(particles.type == t)[np.argmin(particles.mass[particles.type == t])]
+                for t in types}
+    m_min = {t: particles.mass[k] for t, k in lightest.items()}
+    r_of = {t: particles.radius[k] for t, k in lightest.items()}
     times = []
     for a in types:
         for b in types:
-            times.append(collision_time(tables, a, b, m_min[a] * m_min[b] / (m_min[a] + m_min[b])))
+            times.append(collision_time(tables, a, b, m_min[a] * m_min[b] / (m_min[a] + m_min[b]),
+                                        r_of[a] * r_of[b] / (r_of[a] + r_of[b])))
         for tw in np.unique(walls.type):
-            times.append(collision_time(tables, a, tw, m_min[a]))
+            times.append(collision_time(tables, a, tw, m_min[a], r_of[a]))
     t_c = min(times)
     if not math.isfinite(t_c) or t_c <= 0:
         raise ValueError("cannot derive a time step: contact stiffness is zero")
@@ -208,6 +212,11 @@ class Simulation:
         self.diagnostics = dict.fromkeys(DIAG_NAMES, 0.0)
         self._box_len = system.domain.lengths()
         self._lo = system.domain.lo_array()
+        # The contact loop for the models the tables use, with their ids in it.
+        used = np.unique(system.tables.model)
+        self._kernels = generate.kernels([registry.models()[k] for k in used])
+        self._model_ids = np.searchsorted(used, system.tables.model).astype(np.int32)
+        state.pairs.fit_history(self._kernels.HIST_SIZE)
         numba.set_num_threads(max(1, min(system.threads, numba.config.NUMBA_NUM_THREADS)))
         self._rows = None  # the chunks' particle row edges (_set_chunks)
         self._alloc()
@@ -237,7 +246,8 @@ class Simulation:
         self._preloaded = None
         self._g3 = np.zeros(3)  # its g, padded to 3 components
         self._no_body = np.zeros(3)
-        self._params = self.system.tables.flat_params  # a view: edits to the tables show
+        self._params = self.system.tables.flat_params  # views: edits to the tables show
+        self._film_params = self.system.tables.flat_film_params
 
     def _film_lists(self, pl: PairList):
         """Arrays for the contact loop's lists of entries near a film's band, as long as the
@@ -324,9 +334,9 @@ class Simulation:
             prov.add(p, v, omega, s.time, self._fbuf[0, :, : p.dim], self._tbuf[0])
         listed, wall_listed = self._film_lists(pl)
         band = self._film_band
-        contact_forces(p.x, v, omega, p.radius, p.mass, p.type, pl.pairs, self._chunks,
+        self._kernels.contact_forces(p.x, v, omega, p.radius, p.mass, p.type, pl.pairs, self._chunks,
                        pl.wall_pairs, self._wall_chunks, wall_points, w.normal,
-                       w.velocity, w.type, st.tables.model, self._params,
+                       w.velocity, w.type, self._model_ids, self._params,
                        st.tables.gap_range, self._box_len, st.dt, pl.hist, pl.wall_hist,
                        self._fbuf, self._tbuf, self._diag, listed, wall_listed,
                        self._film_count, -band, self._shell_max + band)
@@ -346,7 +356,7 @@ class Simulation:
             _, drift, loss, ahead = film_pass(p.x, p.v, p.force, p.mass, p.radius, p.type,
                                        pl.pairs, pl.npairs, pl.hist, pl.wall_pairs, pl.nwall,
                                        pl.wall_hist, wall_points, w.normal, w.velocity,
-                                       w.type, st.tables.model, self._params,
+                                       w.type, st.tables.film, self._film_params,
                                        st.tables.gap_range, self._box_len, st.dt, kick,
                                        listed, wall_listed, self._film_count, self._chunks,
                                        self._wall_chunks, band, self._mass_min)

@@ -30,15 +30,11 @@ EXPERIMENT_CRITICAL_STOKES = 10.0
 
 
 def film_log_width(model: str, shell_gap: float, floor_gap: float) -> float:
-    """The effective L of ``model`` for a shell gap h_0 [m] and cut-off or roughness h [m]."""
-    if model == "kelvin_voigt":
-        return 0.0
-    L = math.log(shell_gap / floor_gap)
-    if model == "lubrication_rough":
-        return L + 1.0
-    if model == "lubrication_paper":
-        return L
-    raise ValueError(f"no closed form for contact model '{model}'")
+    """The effective L of contact model ``model`` (its film's, 0 without one) for a shell gap
+    h_0 [m] and cut-off or roughness h [m]."""
+    from lubdem.contact import registry
+
+    return registry.resolve(model, {}).contact.log_width(shell_gap, floor_gap)
 
 
 def closed_form_restitution(stokes, dry_restitution: float, log_width: float):

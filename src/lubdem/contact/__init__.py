@@ -1,6 +1,9 @@
-"""Contact models: pure jitted pair laws, a dispatcher and a registry of their parameters."""
+"""Contact models: pure jitted pair laws declared once (``model``), a registry that everything
+else derives from (``registry``) and the compiled loop generated for the registered set
+(``generate``)."""
 
-from lubdem.contact.dispatch import HIST_SIZE, pair_law
-from lubdem.contact.registry import ContactModel, get, names, register
+from lubdem.contact.model import ContactModel, LawResult, PairContext, Parameter
+from lubdem.contact.registry import get, models, names, register
 
-__all__ = ["HIST_SIZE", "ContactModel", "get", "names", "pair_law", "register"]
+__all__ = ["ContactModel", "LawResult", "PairContext", "Parameter", "get", "models", "names",
+           "register"]

@@ -28,6 +28,7 @@ import math
 import numpy as np
 from numba import njit
 
+from lubdem.contact.model import ContactModel, LawResult, Parameter
 from lubdem.contact.tangential import coulomb_spring, coulomb_spring_sticking
 
 # Columns of the parameter row.
@@ -73,8 +74,9 @@ def restitution(row: np.ndarray) -> float:
     return math.exp(-zeta * math.pi / math.sqrt(1.0 - zeta * zeta))
 
 
-def collision_time(row: np.ndarray, m_eff: float) -> float:
-    """Duration [s] of an isolated normal collision of reduced mass m_eff [kg]."""
+def collision_time(row: np.ndarray, m_eff: float, r_eff: float = 0.0) -> float:
+    """Duration [s] of an isolated normal collision of reduced mass m_eff [kg] (any
+    reduced radius r_eff [m])."""
     k = row[K_N] + row[K_N_PER_MASS] * m_eff
     zeta = row[ZETA]
     return math.pi / (math.sqrt(k / m_eff) * math.sqrt(1.0 - zeta * zeta))
@@ -125,8 +127,8 @@ def spring_dashpot(delta, vn, k, zeta, m_eff, dt, state):
 def kelvin_voigt_common(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
     """``kelvin_voigt_pair`` on its common path, in straight-line code that a compiler can
     vectorise: no contact, or a steady contact whose spring sticks and needs no rescale.
-    Returns the law's outputs and ok; they equal ``kelvin_voigt_pair``'s where ok is True and
-    are meaningless elsewhere."""
+    Returns (LawResult, ok); the result equals ``kelvin_voigt_pair``'s where ok is True and
+    is meaningless elsewhere."""
     kn = p[K_N] + p[K_N_PER_MASS] * m_eff
     steady, fn, e_n, l_n = steady_dashpot(-h, vn, kn, p[ZETA], m_eff, dt, s[3])
     kt = p[KT_RATIO] * kn
@@ -134,17 +136,17 @@ def kelvin_voigt_common(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s
     ftx, fty, ftz, e_t, l_t, l_f, sx, sy, sz, sticks = coulomb_spring_sticking(
         nx, ny, nz, vtx, vty, vtz, fn, kt, ct, p[FRICTION], dt, s[0], s[1], s[2])
     if h >= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0), True
-    return (fn, ftx, fty, ftz, e_n + e_t, l_n + l_t, 0.0, l_f, (sx, sy, sz, 1.0),
+        return LawResult(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0)), True
+    return (LawResult(fn, ftx, fty, ftz, e_n + e_t, l_n + l_t, l_f, (sx, sy, sz, 1.0)),
             steady and sticks)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def kelvin_voigt_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
-    """Kelvin-Voigt pair law: (fn, ftx, fty, ftz, e_elastic, dashpot, lubrication, friction
-    losses over the step, new history)."""
+    """Kelvin-Voigt pair law (``model.LawResult``); history: the tangential spring (slots
+    0-2) and the dashpot's sub-step state (slot 3)."""
     if h >= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0)
+        return LawResult(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0))
     kn = p[K_N] + p[K_N_PER_MASS] * m_eff
     fn, e_n, l_n, state = spring_dashpot(-h, vn, kn, p[ZETA], m_eff, dt, s[3])
     kt = p[KT_RATIO] * kn
@@ -152,4 +154,37 @@ def kelvin_voigt_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
     ftx, fty, ftz, e_t, l_t, l_f, sx, sy, sz = coulomb_spring(
         nx, ny, nz, vtx, vty, vtz, fn, kt, ct, p[FRICTION], dt, s[0], s[1], s[2]
     )
-    return fn, ftx, fty, ftz, e_n + e_t, l_n + l_t, 0.0, l_f, (sx, sy, sz, state)
+    return LawResult(fn, ftx, fty, ftz, e_n + e_t, l_n + l_t, l_f, (sx, sy, sz, state))
+
+
+def _one_stiffness(values: dict) -> None:
+    if (values.get("stiffness") is None) == (values.get("collision_time") is None):
+        raise ValueError("give exactly one of stiffness [N/m] or collision_time [s]")
+
+
+#: The keys of the solid contact, shared with the lubrication models on this contact.
+SOLID_PARAMETERS = (
+    Parameter("restitution", "-", "dry restitution e_d of an isolated collision", gt=0.0, le=1.0),
+    Parameter("stiffness", "N/m", "normal stiffness k_n (or give collision_time)", None, gt=0.0),
+    Parameter("collision_time", "s", "duration t_c of a collision; k_n then derived per pair",
+              None, gt=0.0),
+    Parameter("tangential_stiffness_ratio", "-", "k_t / k_n", 2.0 / 7.0, gt=0.0),
+    Parameter("tangential_damping_ratio", "-", "zeta_t: c_t = 2 zeta_t sqrt(m* k_t)", 0.0,
+              ge=0.0, le=1.0),
+    Parameter("friction", "-", "Coulomb friction coefficient", 0.5, ge=0.0),
+)
+
+MODEL = ContactModel(
+    name="kelvin_voigt",
+    law=kelvin_voigt_pair,
+    common=kelvin_voigt_common,
+    row=("k_n", "k_n_per_mass", "zeta", "kt_ratio", "zeta_t", "friction"),
+    history=("xi_x", "xi_y", "xi_z", "dashpot"),
+    parameters=SOLID_PARAMETERS,
+    build_row=lambda *, context, **values: build_row(**values),
+    collision_time=collision_time,
+    check=_one_stiffness,
+    restitution=restitution,
+    doc=__doc__ or "",
+    example={"restitution": 0.5, "collision_time": 1e-4, "friction": 0.3},
+)

@@ -6,7 +6,7 @@ squeeze film pushes back with
     F_lub = 6 pi mu R*^2 v_n / h                 [N]
 (mu [Pa s] the fluid viscosity from the run's fluid section, R* [m] the reduced radius,
 v_n [m/s] the approach speed, > 0 approaching), opposing approach and separation alike. On
-real contact (h <= 0) the Kelvin-Voigt law of ``kelvin_voigt.py`` acts, with the wet friction
+real contact (h <= 0) the solid model acts (Kelvin-Voigt by default), with the wet friction
 coefficient in place of the dry one. The 1/h singularity is regularised in two named ways:
 
 ``lubrication_paper``: F_lub for h_c < h < h_0 and none below h_c (nor in overlap), where
@@ -37,9 +37,9 @@ impulses, applied together, then take no more kinetic energy from the grains tha
 kept between 0 and 2 m~ w, w the approach speed at t_n+1 before the film, so that the booked
 loss J . v(t_n+1) of every step is >= 0 (``film.film_pass``).
 
-Parameter row: the Kelvin-Voigt columns (``kelvin_voigt.K_N`` ... ``FRICTION``, the latter
-holding the wet friction) and the columns below. The film forces here combine with the solid
-contact of ``kelvin_voigt.kelvin_voigt_pair`` in ``dispatch.pair_law``.
+Either film acts on any solid model (``[contact] solid = "..."``, Kelvin-Voigt by default),
+whose friction coefficient is then the wet one (``wet_friction``). The film has a parameter
+row of its own (the columns below); the solid model keeps its row and its law.
 """
 
 from __future__ import annotations
@@ -49,12 +49,16 @@ import math
 import numpy as np
 from numba import njit
 
-from lubdem.contact import kelvin_voigt as kv
+from lubdem.contact.model import Film, Parameter
 
-VISCOSITY = kv.NPARAM  # fluid dynamic viscosity mu [Pa s]
-SHELL_GAP = kv.NPARAM + 1  # h_0 = s_i + s_j: gap below which the film acts [m]
-FLOOR_RATIO = kv.NPARAM + 2  # h_c / R* (paper) or h_min / R* (rough) [-]
-NPARAM = kv.NPARAM + 3
+# Columns of the film's parameter row (``ContactTables.film_params``).
+VISCOSITY = 0  # fluid dynamic viscosity mu [Pa s]
+SHELL_GAP = 1  # h_0 = s_i + s_j: gap below which the film acts [m]
+FLOOR_RATIO = 2  # h_c / R* (paper) or h_min / R* (rough) [-]
+FILM_ROW = 3
+
+#: The film of a pair type (``ContactTables.film``): none, or which G the film pass takes.
+NO_FILM, FILM_PAPER, FILM_ROUGH = 0, 1, 2
 
 #: Default roughness (and cut-off) length relative to R*, as in Yade.
 DEFAULT_ROUGHNESS_RATIO = 1e-3
@@ -65,34 +69,38 @@ DEFAULT_ROUGHNESS_RATIO = 1e-3
 DEFAULT_SHELL_RATIO = 0.1
 
 
-def build_row(*, context, restitution: float, wet_friction: float,
-              stiffness: float | None = None, collision_time: float | None = None,
-              tangential_stiffness_ratio: float = 2.0 / 7.0,
-              tangential_damping_ratio: float = 0.0, floor_ratio: float) -> np.ndarray:
-    """Parameter row; ``context`` supplies the fluid viscosity and the pair's shell gap."""
+def film_row(context, floor_ratio: float) -> np.ndarray:
+    """The film's parameter row; ``context`` (``model.PairContext``) supplies the fluid
+    viscosity and the pair's shell gap."""
     if context is None or context.viscosity is None:
         raise ValueError("lubrication models need a [fluid] section with the viscosity")
-    row = np.zeros(NPARAM)
-    row[: kv.NPARAM] = kv.build_row(
-        restitution=restitution, friction=wet_friction, stiffness=stiffness,
-        collision_time=collision_time, tangential_stiffness_ratio=tangential_stiffness_ratio,
-        tangential_damping_ratio=tangential_damping_ratio)
+    row = np.zeros(FILM_ROW)
     row[VISCOSITY] = context.viscosity
     row[SHELL_GAP] = context.shell_gap
     row[FLOOR_RATIO] = floor_ratio
     return row
 
 
-def build_paper_row(*, context, cutoff_ratio: float = DEFAULT_ROUGHNESS_RATIO, **params):
-    return build_row(context=context, floor_ratio=cutoff_ratio, **params)
+def log_width_paper(shell_gap: float, floor_gap: float) -> float:
+    """L = ln(h_0 / h_c): no film below the cut-off."""
+    return math.log(shell_gap / floor_gap)
 
 
-def build_rough_row(*, context, roughness_ratio: float = DEFAULT_ROUGHNESS_RATIO, **params):
-    return build_row(context=context, floor_ratio=roughness_ratio, **params)
+def log_width_rough(shell_gap: float, floor_gap: float) -> float:
+    """L = ln(h_0 / h_min) + 1: the frozen coefficient adds one unit below h_min."""
+    return math.log(shell_gap / floor_gap) + 1.0
 
 
-def interaction_range(row: np.ndarray) -> float:
-    return float(row[SHELL_GAP])
+FILMS = (
+    Film("lubrication_paper", FILM_PAPER,
+         Parameter("cutoff_ratio", "-", "cut-off h_c / R*: no film below h_c",
+                   DEFAULT_ROUGHNESS_RATIO, ge=0.0, lt=1.0),
+         log_width_paper, "squeeze film with an explicit cut-off h_c (the paper's model)"),
+    Film("lubrication_rough", FILM_ROUGH,
+         Parameter("roughness_ratio", "-", "roughness h_min / R*: the coefficient frozen below",
+                   DEFAULT_ROUGHNESS_RATIO, gt=0.0, lt=1.0),
+         log_width_rough, "squeeze film frozen below the roughness length h_min (as in Yade)"),
+)
 
 
 @njit(cache=True, inline="always", error_model="numpy")

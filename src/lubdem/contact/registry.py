@@ -1,78 +1,154 @@
-"""Registry of contact models: name -> how to build its parameter row and its time scales.
+"""Registry of contact models: the one list from which configs, kernels and scenarios derive.
 
-A model entry couples the jitted pair law (selected in ``dispatch.py`` by ``model_id``) with the
-Python side computed once at set-up: the parameter row from validated config values, the extra
-interaction range beyond touching (a lubrication shell; 0 for dry contact) and the collision
-time used for the automatic time step.
+Solid models (``model.ContactModel``) register here: lubdem's own at import of this module,
+a user's through ``register`` (from their script, or from a file or module named in a config's
+``plugins``) or through the entry-point group ``lubdem.contact_models`` (an installed package
+whose entry point names a ``ContactModel``, or a list of them), discovered on first use. Films
+(``lubrication.FILMS``) are lubdem's own; each acts on any solid model.
+
+A model's id is its position in ``models()``: the compiled loop dispatches on it
+(``generate.kernels``), so a process that registers more models compiles a loop for that set.
 """
 
 from __future__ import annotations
 
+import hashlib
+import importlib
+import importlib.util
+import sys
 from dataclasses import dataclass
-from typing import Callable
+from importlib.metadata import entry_points
+from pathlib import Path
 
-import numpy as np
+from lubdem.contact import hertz_mindlin, kelvin_voigt, lubrication
+from lubdem.contact.model import Contact, ContactModel, Film, PairContext
 
-from lubdem.contact import dispatch, kelvin_voigt, lubrication
+__all__ = ["ContactModel", "PairContext", "register", "get", "models", "names", "films",
+           "resolve", "load_plugins", "ENTRY_POINT_GROUP"]
 
-
-@dataclass(frozen=True)
-class ContactModel:
-    name: str
-    model_id: int
-    build_row: Callable[..., np.ndarray]  # (context=PairContext, **config values) -> row
-    collision_time: Callable[[np.ndarray, float], float]  # (row, m_eff [kg]) -> t_c [s]
-    interaction_range: Callable[[np.ndarray], float]  # row -> gap below which it acts [m]
-    doc: str = ""
-
+ENTRY_POINT_GROUP = "lubdem.contact_models"
+#: The solid model a film acts on unless ``solid`` names another.
+DEFAULT_SOLID = "kelvin_voigt"
 
 _MODELS: dict[str, ContactModel] = {}
+_FILMS: dict[str, Film] = {f.name: f for f in lubrication.FILMS}
+_discovered = False
 
 
-def register(model: ContactModel) -> None:
-    if model.name in _MODELS:
-        raise ValueError(f"contact model '{model.name}' already registered")
+def register(model: ContactModel) -> ContactModel:
+    """Add a solid model; returns it (so it can decorate a module-level declaration).
+    Registering the same declaration twice is a no-op; another one under a taken name is an
+    error."""
+    if not isinstance(model, ContactModel):
+        raise TypeError(f"register takes a lubdem.contact.ContactModel, got {type(model).__name__}")
+    known = _MODELS.get(model.name)
+    if known is model:
+        return model
+    if known is not None or model.name in _FILMS:
+        raise ValueError(f"contact model '{model.name}' is already registered")
     _MODELS[model.name] = model
+    return model
+
+
+def _discover() -> None:
+    """Register the models of installed packages (entry-point group ``lubdem.contact_models``)."""
+    global _discovered
+    if _discovered:
+        return
+    _discovered = True
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            found = ep.load()
+        except Exception as exc:  # a broken plugin must not break lubdem
+            raise ImportError(f"contact-model plugin '{ep.name}' ({ep.value}) failed to load: "
+                              f"{exc}") from exc
+        for model in (found if isinstance(found, (list, tuple)) else [found]):
+            register(model)
+
+
+def models() -> list[ContactModel]:
+    """Every registered solid model, in id order (lubdem's first)."""
+    _discover()
+    return list(_MODELS.values())
+
+
+def model_id(model: ContactModel) -> int:
+    return models().index(model)
 
 
 def get(name: str) -> ContactModel:
+    """The solid model called ``name``."""
+    _discover()
     try:
         return _MODELS[name]
     except KeyError:
-        raise KeyError(f"unknown contact model '{name}'; known: {', '.join(sorted(_MODELS))}")
+        raise KeyError(f"unknown contact model '{name}'; known: {', '.join(names())}") from None
+
+
+def films() -> list[Film]:
+    return list(_FILMS.values())
 
 
 def names() -> list[str]:
-    return sorted(_MODELS)
+    """Every name ``[contact] model`` accepts: the solid models and the films."""
+    _discover()
+    return sorted([*_MODELS, *_FILMS])
 
 
 @dataclass(frozen=True)
-class PairContext:
-    """What a parameter row may depend on besides the model's own config values."""
+class Resolved:
+    """A contact spec resolved: the contact (solid and film), the solid's own config values
+    and the film's floor ratio (None without a film)."""
 
-    viscosity: float | None = None  # fluid dynamic viscosity [Pa s] (None: no fluid)
-    fluid_density: float | None = None  # [kg/m^3]
-    shell_gap: float = 0.0  # sum of the two surfaces' lubrication shells [m]
-
-
-def _without_context(build):
-    return lambda *, context=None, **params: build(**params)
+    contact: Contact
+    solid_values: dict
+    floor_ratio: float | None
 
 
-register(
-    ContactModel(
-        name="kelvin_voigt",
-        model_id=dispatch.KELVIN_VOIGT,
-        build_row=_without_context(kelvin_voigt.build_row),
-        collision_time=kelvin_voigt.collision_time,
-        interaction_range=lambda row: 0.0,
-        doc=kelvin_voigt.__doc__ or "",
-    )
-)
+def resolve(name: str, params: dict) -> Resolved:
+    """The contact that ``model = name`` with the keys ``params`` configures. A film's keys:
+    its floor parameter, ``wet_friction`` (the solid's friction) and ``solid`` (default
+    Kelvin-Voigt); the rest are the solid's."""
+    film = _FILMS.get(name)
+    if film is None:
+        return Resolved(Contact(get(name)), dict(params), None)
+    values = dict(params)
+    solid = get(values.pop("solid", DEFAULT_SOLID))
+    floor = values.pop(film.floor.name, film.floor.default)
+    if "wet_friction" in values and solid.friction_key:
+        values[solid.friction_key] = values.pop("wet_friction")
+    return Resolved(Contact(solid, film), values, floor)
 
-for _name, _id, _build in (
-        ("lubrication_paper", dispatch.LUBRICATION_PAPER, lubrication.build_paper_row),
-        ("lubrication_rough", dispatch.LUBRICATION_ROUGH, lubrication.build_rough_row)):
-    register(ContactModel(name=_name, model_id=_id, build_row=_build, collision_time=kelvin_voigt.collision_time,
-                          interaction_range=lubrication.interaction_range,
-                          doc=lubrication.__doc__ or ""))
+
+def load_plugins(plugins: list[str], base_dir: str | Path | None = None) -> None:
+    """Import each plugin, a ``.py`` file (relative to ``base_dir``) or a module name; its
+    import registers its models (``register``). A module's models may also be listed in a
+    module-level ``CONTACT_MODELS``, which is registered here."""
+    for item in plugins:
+        if item.endswith(".py"):
+            path = Path(item)
+            if not path.is_absolute() and base_dir is not None:
+                path = Path(base_dir) / path
+            path = path.resolve()
+            if not path.is_file():
+                raise ValueError(f"no such file '{path}'")
+            # One module per file, named after its path: two plugins may share a file name.
+            digest = hashlib.sha1(str(path).encode()).hexdigest()[:8]
+            name = f"lubdem_plugin_{path.stem}_{digest}"
+            module = sys.modules.get(name)
+            if module is None or getattr(module, "__file__", None) != str(path):
+                spec = importlib.util.spec_from_file_location(name, path)
+                module = importlib.util.module_from_spec(spec)
+                sys.modules[name] = module
+                spec.loader.exec_module(module)
+        else:
+            try:
+                module = importlib.import_module(item)
+            except ImportError as exc:
+                raise ValueError(f"cannot import '{item}' ({exc})") from None
+        for model in getattr(module, "CONTACT_MODELS", ()):
+            register(model)
+
+
+register(kelvin_voigt.MODEL)
+register(hertz_mindlin.MODEL)

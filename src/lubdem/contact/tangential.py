@@ -29,6 +29,31 @@ def project_spring(nx, ny, nz, sx, sy, sz):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def rotate_spring(nx, ny, nz, sx, sy, sz):
+    """(|xi_old|^2, xi rotated into the current tangent plane): projected, and rescaled to its
+    old length (the rotation keeps |xi|) unless the rescale would multiply by 1."""
+    s2, sn, px, py, pz = project_spring(nx, ny, nz, sx, sy, sz)
+    if sn * sn > RESCALE_THRESHOLD * s2:
+        p2 = px * px + py * py + pz * pz
+        scale = math.sqrt(s2 / p2) if p2 > 0.0 else 0.0
+        px *= scale
+        py *= scale
+        pz *= scale
+    return s2, px, py, pz
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def cone_scale(ft2, ftmax):
+    """The factor that brings a force of squared magnitude ft2 back onto the Coulomb limit."""
+    return ftmax / math.sqrt(ft2) if ft2 > 0.0 else 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def scaled(scale, x, y, z):
+    return scale * x, scale * y, scale * z
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def trial_spring(vtx, vty, vtz, kt, ct, dt, sx, sy, sz):
     """(sx, sy, sz, ftx, fty, ftz, ft2): the rotated spring incremented by the slip, and the
     trial force -k_t xi - c_t v_t with its squared magnitude."""
@@ -79,26 +104,44 @@ def coulomb_spring(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, sx, sy, sz):
     fn [N]: normal force (repulsive > 0); kt [N/m], ct [N s/m], mu [-]; dt [s];
     s = xi [m]: the spring of the previous step, returned updated.
     """
-    s2, sn, px, py, pz = project_spring(nx, ny, nz, sx, sy, sz)
-    if sn * sn > RESCALE_THRESHOLD * s2:
-        # Rescale to the old length (the rotation keeps |xi|).
-        p2 = px * px + py * py + pz * pz
-        scale = math.sqrt(s2 / p2) if p2 > 0.0 else 0.0
-        px *= scale
-        py *= scale
-        pz *= scale
+    s2, px, py, pz = rotate_spring(nx, ny, nz, sx, sy, sz)
     sx, sy, sz, ftx, fty, ftz, ft2 = trial_spring(vtx, vty, vtz, kt, ct, dt, px, py, pz)
     ftmax = mu * fn if fn > 0.0 else 0.0
     sliding = ft2 > ftmax * ftmax
     if sliding:
-        scale = ftmax / math.sqrt(ft2) if ft2 > 0.0 else 0.0
-        ftx *= scale
-        fty *= scale
-        ftz *= scale
+        ftx, fty, ftz = scaled(cone_scale(ft2, ftmax), ftx, fty, ftz)
         if kt > 0.0:
             sx = -ftx / kt
             sy = -fty / kt
             sz = -ftz / kt
+    e_el, loss = spring_energy(vtx, vty, vtz, ftx, fty, ftz, kt, dt, sx, sy, sz, s2)
+    if sliding:
+        return ftx, fty, ftz, e_el, 0.0, loss, sx, sy, sz
+    return ftx, fty, ftz, e_el, loss, 0.0, sx, sy, sz
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def coulomb_spring_damped_when_sticking(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, sx, sy,
+                                        sz):
+    """``coulomb_spring``'s inputs and outputs as LIGGGHTS' ``tangential history`` has them:
+    the Coulomb limit mu |F_n| on the spring force alone, and the damper -c_t v_t only while
+    the spring sticks. A strong damper then cannot tip a sticking contact into sliding, nor
+    make a sliding one chatter from step to step. The limit takes |F_n|, as LIGGGHTS does,
+    also where the normal damping makes F_n attractive at the end of a contact (with
+    max(F_n, 0) instead, the spin after an oblique collision differed from LIGGGHTS' by 5 %;
+    benchmarks/vs_liggghts/hertz_collision.py)."""
+    s2, px, py, pz = rotate_spring(nx, ny, nz, sx, sy, sz)
+    sx, sy, sz, ftx, fty, ftz, ft2 = trial_spring(vtx, vty, vtz, kt, 0.0, dt, px, py, pz)
+    ftmax = mu * abs(fn)
+    sliding = ft2 > ftmax * ftmax
+    if sliding:
+        scale = cone_scale(ft2, ftmax)
+        ftx, fty, ftz = scaled(scale, ftx, fty, ftz)
+        sx, sy, sz = scaled(scale, sx, sy, sz)
+    elif ct != 0.0:
+        ftx -= ct * vtx
+        fty -= ct * vty
+        ftz -= ct * vtz
     e_el, loss = spring_energy(vtx, vty, vtz, ftx, fty, ftz, kt, dt, sx, sy, sz, s2)
     if sliding:
         return ftx, fty, ftz, e_el, 0.0, loss, sx, sy, sz

@@ -7,7 +7,6 @@ model predicts for an isolated pair, so a run checks the model against its own t
 from __future__ import annotations
 
 from lubdem.analysis.collision import CollisionMonitor
-from lubdem.contact import kelvin_voigt
 from lubdem.materials import collision_time
 from lubdem.scenarios.base import Checkpointed
 
@@ -26,10 +25,12 @@ class CollisionScenario(Checkpointed):
         else:
             raise ValueError("scenario 'collision' needs two particles, or one particle and a wall")
         tables = sim.system.tables
-        self.expected_time = collision_time(tables, ti, tj, m_eff)
-        self.expected_restitution = None
-        if tables.names[ti][tj] == "kelvin_voigt":
-            self.expected_restitution = kelvin_voigt.restitution(tables.params[ti, tj])
+        r_eff = (p.radius[0] if p.n == 1 else
+                 p.radius[0] * p.radius[1] / (p.radius[0] + p.radius[1]))
+        self.expected_time = collision_time(tables, ti, tj, m_eff, r_eff)
+        contact = tables.contacts[ti][tj]
+        self.expected_restitution = (contact.dry_restitution(tables.params[ti, tj])
+                                     if contact.film is None else None)
 
     def observe(self, sim) -> None:
         self.monitor(sim)

@@ -29,8 +29,7 @@ import math
 
 import numpy as np
 
-from lubdem.analysis.restitution import critical_stokes, film_log_width
-from lubdem.contact import kelvin_voigt as kv
+from lubdem.analysis.restitution import critical_stokes
 from lubdem.contact import lubrication
 from lubdem.scenarios.base import Checkpointed
 from lubdem.state import ParticleState
@@ -75,11 +74,11 @@ class DropTestScenario(Checkpointed):
         self.mass = 4.0 / 3.0 * math.pi * self.radius**3 * self.density
         self.mu = cfg.fluid.viscosity if cfg.fluid else None
         self.rho_f = cfg.fluid.density if cfg.fluid else 0.0
-        self.model = tables.names[ti][tw]
-        row = tables.params[ti, tw]
-        self.dry_restitution = kv.restitution(row)
-        self.log_width = (0.0 if self.model == "kelvin_voigt" else film_log_width(
-            self.model, self.h0, row[lubrication.FLOOR_RATIO] * self.radius))
+        contact = tables.contacts[ti][tw]  # the theory is the model's (model.Contact)
+        self.model = contact.name
+        self.dry_restitution = contact.dry_restitution(tables.params[ti, tw])
+        self.log_width = contact.log_width(
+            self.h0, tables.film_params[ti, tw, lubrication.FLOOR_RATIO] * self.radius)
         self.drop_height = sc.drop_height
         buoyant = cfg.fluid is not None and cfg.fluid.buoyancy
         vol = 4.0 / 3.0 * math.pi * self.radius**3
@@ -160,5 +159,6 @@ class DropTestScenario(Checkpointed):
             "viscosity": self.mu if self.mu is not None else 0.0,
             "dry_restitution": self.dry_restitution,
             "film_log_width": self.log_width,
-            "critical_stokes_theory": critical_stokes(self.dry_restitution, self.log_width),
+            "critical_stokes_theory": (critical_stokes(self.dry_restitution, self.log_width)
+                                       if self.dry_restitution else None),
         }

@@ -203,6 +203,11 @@ def parse_sweep(data: dict, base_dir: Path = Path("."), source: str = "") -> Swe
             raise ConfigError(f"sweep.base: {path}: no such config file") from None
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError(f"sweep.base: {path}: invalid TOML: {exc}") from None
+    if isinstance(base.get("plugins"), list):  # relative to the base config's folder
+        from lubdem.config import resolve_plugins
+
+        base = {**base, "plugins": resolve_plugins(
+            base["plugins"], base_dir if "base" in data else path.parent)}
     combine = head.get("combine", "product")
     if combine not in ("product", "zip"):
         raise ConfigError(f"sweep.combine = {combine!r}: allowed values are 'product', 'zip'")

@@ -1,0 +1,49 @@
+"""A user's contact model from a plugin file, without editing lubdem: from the CLI in a fresh
+process (against the Hertz closed forms), and through the generic checks."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "plugin_collision.toml"
+PLUGIN = ROOT / "examples" / "plugins" / "hertz_constant_damping.py"
+
+
+def test_plugin_model_runs_from_the_cli_and_matches_hertz(tmp_path):
+    out = tmp_path / "run"
+    res = subprocess.run([sys.executable, "-m", "lubdem.cli", "run", str(EXAMPLE), "--out",
+                          str(out), "--quiet"], capture_output=True, text=True, timeout=900,
+                         cwd=tmp_path)  # the plugin's path is relative to the config
+    assert res.returncode == 0, res.stderr
+    s = json.loads((out / "summary.json").read_text())
+    # The example's rubber spheres: E = 5e7 Pa, nu = 0.45, r = 1 mm, 1200 kg/m^3, 0.2 m/s.
+    e_star = 1 / (2 * (1 - 0.45**2) / 5e7)
+    m_eff = 4 / 3 * math.pi * 1e-9 * 1200 / 2
+    t_c = 2.86827 * (m_eff**2 / (0.5e-3 * e_star**2 * 0.2)) ** 0.2
+    assert s["restitution"] == pytest.approx(1.0, abs=1e-4)  # no damping: elastic
+    assert s["contact_time"] == pytest.approx(t_c, rel=5e-3)  # dt = t_c / 209
+
+
+CHECKS = """
+import sys
+from lubdem import testing
+from lubdem.contact import registry
+registry.load_plugins([{plugin!r}])
+model = registry.get("hertz_constant_damping")
+testing.check_model(model, {tmp!r}, plugins=[{plugin!r}])
+print("checked", [m.name for m in registry.models()])
+"""
+
+
+def test_plugin_model_passes_the_generic_checks(tmp_path):
+    res = subprocess.run([sys.executable, "-c", CHECKS.format(plugin=str(PLUGIN),
+                                                             tmp=str(tmp_path))],
+                         capture_output=True, text=True, timeout=1500, env=dict(os.environ))
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "hertz_constant_damping" in res.stdout
