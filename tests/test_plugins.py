@@ -41,6 +41,7 @@ print("checked", [m.name for m in registry.models()])
 """
 
 
+@pytest.mark.slow
 def test_plugin_model_passes_the_generic_checks(tmp_path):
     res = subprocess.run([sys.executable, "-c", CHECKS.format(plugin=str(PLUGIN),
                                                              tmp=str(tmp_path))],

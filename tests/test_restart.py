@@ -140,3 +140,25 @@ def test_ctrl_c_writes_a_checkpoint_and_the_restart_is_bitwise_identical(referen
 def test_restart_without_a_checkpoint_is_one_line(tmp_path):
     rc, err = finish(lubdem("run", "--restart", tmp_path))
     assert rc == 2 and "no checkpoint" in err and len(err.strip().splitlines()) == 1
+
+
+def test_state_dict_holds_the_fluid_grid_and_restores_bitwise(tmp_path):
+    """The Python API's save and continue (docs/getting-started.md) on a [fluid.grid] run: the
+    fluid's fields and the drag it feeds back continue bit for bit."""
+    from lubdem.builder import build
+    from lubdem.config import load_config
+    from lubdem.simulation import Simulation
+
+    cfg, _ = load_config(Path(__file__).resolve().parents[1] / "examples" / "packed_bed.toml")
+    sim = Simulation(*build(cfg))
+    sim.run_steps(25)
+    np.savez(tmp_path / "state.npz", **sim.state_dict())
+    assert any(k.startswith("providers/") for k in sim.state_dict())
+    sim.run_steps(40)
+    with np.load(tmp_path / "state.npz") as f:
+        again = Simulation.restore(build(cfg)[0], dict(f))
+    again.run_steps(40)
+    for name in ("x", "v", "omega", "force"):
+        assert np.array_equal(getattr(again.state.particles, name),
+                              getattr(sim.state.particles, name)), name
+    assert again.diagnostics == sim.diagnostics

@@ -33,7 +33,7 @@ from lubdem.config import Config, ConfigError, parse_config
 from lubdem.coupling import GridFluid
 from lubdem.io import PvdIndex, RunFile, write_grid_vtr, write_particles_vtp
 from lubdem.io.checkpoint import read_checkpoint, write_checkpoint
-from lubdem.simulation import RunState, Simulation
+from lubdem.simulation import Simulation
 
 
 def particle_fields(p) -> dict[str, np.ndarray]:
@@ -109,27 +109,6 @@ def grid_fluid(system) -> GridFluid | None:
 #: Checkpoint keys of the force providers' own state: "providers/<index>/<key>" for each
 #: provider with ``to_dict``/``from_dict``; "coupling/" is where earlier versions kept the
 #: fluid grid's.
-PROVIDER_PREFIXES = ("providers/", "coupling/")
-
-
-def provider_arrays(providers) -> dict:
-    """The evolving state of every force provider that has one, as checkpoint arrays."""
-    return {f"providers/{k}/{key}": v for k, prov in enumerate(providers)
-            if hasattr(prov, "to_dict") for key, v in prov.to_dict().items()}
-
-
-def load_provider_arrays(providers, arrays: dict) -> None:
-    """Inverse of ``provider_arrays``, into the providers of a freshly built system."""
-    for k, prov in enumerate(providers):
-        if not hasattr(prov, "from_dict"):
-            continue
-        prefix = f"providers/{k}/"
-        if isinstance(prov, GridFluid) and not any(key.startswith(prefix) for key in arrays):
-            prefix = "coupling/"
-        prov.from_dict({key[len(prefix):]: v for key, v in arrays.items()
-                        if key.startswith(prefix)})
-
-
 def _fluid_grid_attrs(fluid: GridFluid) -> dict:
     g = fluid.grid
     return {"lo": np.array(g.lo), "hi": np.array(g.hi), "shape": np.array(g.shape),
@@ -220,8 +199,7 @@ class _Run:
             "energy_start": self.energy_start,
             "plugins": self.cfg.plugins,  # absolute paths (config.resolve_plugins)
         }
-        arrays = sim.state.to_dict()
-        arrays.update(provider_arrays(sim.system.providers))
+        arrays = sim.state_dict()
         return write_checkpoint(o.out / name, arrays, meta,
                                 config_text=self.config_text, version=__version__)
 
@@ -353,12 +331,9 @@ def restart_run(out_dir: str | Path, *, progress: bool = False) -> dict:
     cfg = parse_config(data)
     cfg.run.threads = meta["threads"]  # as run, even if set by `lubdem run --threads`
     system, _ = build(cfg)
-    state = RunState.from_dict({k: v for k, v in arrays.items()
-                                if not k.startswith(PROVIDER_PREFIXES)})
     fluid = grid_fluid(system)
-    load_provider_arrays(system.providers, arrays)
-    sim = Simulation(system, state)
-    sim.diagnostics.update(meta["diagnostics"])
+    sim = Simulation.restore(system, arrays)
+    sim.diagnostics.update(meta["diagnostics"])  # (a checkpoint before state_dict had none)
     scenario = scenarios.get(cfg.scenario.kind)(sim, cfg)
     scenario.load_state_dict(meta["scenario"])
     sim.observers.append(scenario.observe)

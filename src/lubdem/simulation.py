@@ -191,6 +191,32 @@ def automatic_time_step(particles: ParticleState, walls: Walls, tables: ContactT
     return t_c / steps_per_collision
 
 
+#: Keys of ``Simulation.state_dict`` that are not the ``RunState``'s: the force providers'
+#: (``coupling/``: how checkpoints before the providers' own keys stored a fluid grid's).
+PROVIDER_PREFIXES = ("providers/", "coupling/")
+DIAGNOSTICS_KEY = "diagnostics"
+
+
+def provider_arrays(providers) -> dict:
+    """The evolving state of every force provider that has one (``to_dict``), as arrays."""
+    return {f"providers/{k}/{key}": v for k, prov in enumerate(providers)
+            if hasattr(prov, "to_dict") for key, v in prov.to_dict().items()}
+
+
+def load_provider_arrays(providers, arrays: dict) -> None:
+    """Inverse of ``provider_arrays``, into the providers of a freshly built system (a
+    provider with a ``LEGACY_STATE_PREFIX`` also reads an older checkpoint's keys)."""
+    for k, prov in enumerate(providers):
+        if not hasattr(prov, "from_dict"):
+            continue
+        prefix = f"providers/{k}/"
+        legacy = getattr(prov, "LEGACY_STATE_PREFIX", None)
+        if legacy and not any(key.startswith(prefix) for key in arrays):
+            prefix = legacy
+        prov.from_dict({key[len(prefix):]: v for key, v in arrays.items()
+                        if key.startswith(prefix)})
+
+
 class Simulation:
     """Steps a ``RunState`` under a ``System``; observers are called after every step.
 
@@ -225,6 +251,29 @@ class Simulation:
             self.compute_forces(state.particles.v, state.particles.omega)
         else:  # a restored state carries its pair list and the forces of its last step
             self._set_chunks()
+
+    # -- the whole evolving state --------------------------------------------------------
+    def state_dict(self) -> dict:
+        """Everything that evolves, as plain arrays: the run state (``RunState.to_dict``),
+        every force provider's own state under ``providers/<k>/`` (a fluid grid's fields and
+        solver warm starts, a still fluid's booked work) and the diagnostics. A checkpoint
+        holds exactly this; ``Simulation.restore`` continues from it bit for bit."""
+        d = self.state.to_dict()
+        d.update(provider_arrays(self.system.providers))
+        d[DIAGNOSTICS_KEY] = np.array(json.dumps(self.diagnostics))
+        return d
+
+    @classmethod
+    def restore(cls, system: System, d: dict) -> "Simulation":
+        """A simulation continuing from ``state_dict``'s arrays, on ``system`` built afresh
+        from the same config."""
+        state = RunState.from_dict({k: v for k, v in d.items()
+                                    if not k.startswith(PROVIDER_PREFIXES) and k != DIAGNOSTICS_KEY})
+        load_provider_arrays(system.providers, d)
+        sim = cls(system, state)
+        if DIAGNOSTICS_KEY in d:
+            sim.diagnostics.update(json.loads(str(np.asarray(d[DIAGNOSTICS_KEY]))))
+        return sim
 
     # -- set-up helpers ------------------------------------------------------------------
     def _alloc(self):

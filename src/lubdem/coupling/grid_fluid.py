@@ -112,6 +112,9 @@ class GridFluid:
     the porosity of the particles then).
     """
 
+    #: Where checkpoints before the providers' own keys held this state (``simulation``).
+    LEGACY_STATE_PREFIX = "coupling/"
+
     def __init__(self, solver: FluidSolver, *, dt: float, interval: int = 1,
                  drag: str = "ergun_wen_yu", scheme: str = "cell_mean",
                  kernel: str = "overlap", min_porosity: float = MIN_POROSITY,
