@@ -43,7 +43,8 @@ def test_compiled_equals_plain_python(name, tmp_path):
 
 
 @pytest.mark.parametrize("film", [None, "lubrication_rough"])
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", [n if n == "kelvin_voigt" else pytest.param(n, marks=pytest.mark.slow)
+                                  for n in MODELS])  # (the others: 27 s, behind slow)
 def test_drop_test_against_the_closed_forms(name, film, tmp_path):
     s = testing.check_drop_test(registry.get(name), tmp_path, film=film)
     assert s["contact_model"] == (film or name)

@@ -43,7 +43,8 @@ def settling(ratio, grains, model="lubrication_rough", dim=3):
 
 
 @pytest.mark.parametrize("grains", [1, 4])
-@pytest.mark.parametrize("ratio", [1.0, 4.0, 8.5, 17.0, 100.0])
+@pytest.mark.parametrize("ratio", [1.0, pytest.param(4.0, marks=pytest.mark.slow), 8.5,
+                                   pytest.param(17.0, marks=pytest.mark.slow), 100.0])
 def test_grains_settle_with_a_film_that_only_dissipates(ratio, grains):
     """At rest after 1 s; the booked film loss never negative, never falling, step by step;
     the budget closes within 1 % of the film term itself (measured: 1e-5 on the wall,
