@@ -97,12 +97,14 @@ def main():
     args = ap.parse_args()
     for name, (x2, y2, vy) in cases().items():
         v, w = lubdem(args.dt, args.steps, x2, y2, vy)
-        print(f"{name}: lubdem     v = {np.round(v, 6).tolist()}  omega = {np.round(w, 4).tolist()}")
+        print(f"{name}: lubdem     v = {np.round(v, 6).tolist()}  "
+              f"omega = {np.round(w, 4).tolist()}")
         if y2 == 0.0:
             print(f"  lubdem restitution {(v[1, 0] - v[0, 0]) / 0.2:.5f} (given e = {REST})")
         if args.liggghts:
             lv, lw = liggghts(args.liggghts, args.dt, args.steps, x2, y2, vy)
-            print(f"  LIGGGHTS   v = {np.round(lv, 6).tolist()}  omega = {np.round(lw, 4).tolist()}")
+            print(f"  LIGGGHTS   v = {np.round(lv, 6).tolist()}  "
+                  f"omega = {np.round(lw, 4).tolist()}")
             print(f"  |dv| max = {np.abs(v - lv).max():.3e} m/s, |domega| max = "
                   f"{np.abs(w - lw).max():.3e} rad/s")
 

@@ -194,14 +194,17 @@ def _contact_class(solid, film=None):
                 "Coulomb friction coefficient in the fluid [-]"))], ...)
         else:
             fields[param.name] = _field(param)
+    def camel(name):
+        return name.title().replace("_", "")
+
     if film is None:
         fields["model"] = (Literal[solid.name], ...)
-        cls_name = f"{solid.name.title().replace('_', '')}Config"
+        cls_name = f"{camel(solid.name)}Config"
     else:
         fields["model"] = (Literal[film.name], ...)
         fields["solid"] = (Literal[solid.name], ...)
         fields[film.floor.name] = _field(film.floor)
-        cls_name = f"{film.name.title().replace('_', '')}On{solid.name.title().replace('_', '')}Config"
+        cls_name = f"{camel(film.name)}On{camel(solid.name)}Config"
     validators = _check_validator(solid.check) if solid.check else {}
     return create_model(cls_name, __base__=_Strict, __validators__=validators,
                         __doc__=(film.doc if film else solid.doc.split(chr(10))[0]), **fields)
