@@ -75,6 +75,8 @@ def test_config_tables_come_from_the_declarations():
     with pytest.raises(ConfigError, match=r"unknown key 'contact.stiffnes'.*allowed keys here: "
                                           r"collision_time, friction"):
         parse({**BASE["contact"], "stiffnes": 1.0})
+    with pytest.raises(ConfigError, match=r"contact.model = .\[\].: allowed values"):  # no traceback
+        parse({"model": [], "restitution": 0.5, "collision_time": 1e-4})
     with pytest.raises(ConfigError, match="give exactly one of stiffness"):
         parse({"model": "kelvin_voigt", "restitution": 0.5})
     with pytest.raises(ConfigError, match=r"contact.restitution = 1.5"):

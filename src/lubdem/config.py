@@ -225,7 +225,8 @@ def film_names() -> set[str]:
 
 def _default_solid(value):
     """A film's table without ``solid`` acts on the default solid model."""
-    if isinstance(value, dict) and value.get("model") in film_names() and "solid" not in value:
+    model = value.get("model") if isinstance(value, dict) else None
+    if isinstance(model, str) and model in film_names() and "solid" not in value:
         return {**value, "solid": registry.DEFAULT_SOLID}
     return value
 
