@@ -78,3 +78,30 @@ def test_restitution_converges_with_the_time_step():
     errors = [abs(collide(0.5, 0.1, steps=n)[0]["restitution"] - 0.5) for n in (50, 100, 200)]
     assert errors[2] < errors[1] < errors[0]
     assert errors[0] / errors[2] > 3.0  # at least first order
+
+
+def test_a_stack_on_a_floor_settles_and_closes_its_budget():
+    """Four spheres dropped as a column onto a floor under gravity, at the automatic time
+    step a user gets (Hertz contact time at impact_speed / 50): they come to rest at the
+    Hertz overlaps of their weights and the energy budget closes on the dissipation."""
+    from lubdem.analysis.energy import energy_budget, energy_row
+    from lubdem.materials import collision_time
+
+    spec = ContactSpec("hertz_mindlin", {"restitution": 0.5, "friction": 0.3,
+                                         "impact_speed": 0.1})
+    x = np.array([[0.0, 0.0, R + 2e-5 + 2.02 * R * k] for k in range(4)])
+    sim = make_sim(x, radius=R, density=RHO, spec=spec, dt=1.0, gravity=[0, 0, -9.81],
+                   walls=floor(3), material=MATERIAL)
+    mass = sim.state.particles.mass[0]
+    sim.system.dt = collision_time(sim.system.tables, 0, 0, mass / 2, R / 2) / 50
+    start = energy_row(sim)
+    sim.run_steps(int(0.05 / sim.system.dt))
+    p = sim.state.particles
+    assert np.abs(p.v).max() < 1e-4  # at rest
+    budget = energy_budget(start, energy_row(sim))
+    lost = budget["dashpot_dissipation"] + budget["friction_dissipation"]
+    assert lost > 0 and abs(budget["residual"]) < 1e-2 * lost
+    # The bottom contact carries four weights: Hertz's overlap (3 F / (4 E* sqrt(R)))^(2/3).
+    e_star = 1 / ((1 - NU**2) / E * 2)
+    delta = (3 * 4 * mass * 9.81 / (4 * e_star * math.sqrt(R))) ** (2 / 3)
+    assert R - p.x[0, 2] == pytest.approx(delta, rel=2e-2)
