@@ -18,6 +18,7 @@ import math
 from numba import njit
 
 from lubdem.contact import ContactModel, LawResult, Parameter, register
+from lubdem.contact.hertz_mindlin import effective_moduli  # lubdem's E*, G* of two materials
 
 E_STAR, DAMPING = 0, 1  # the parameter row: E* [Pa], c [N s/m]
 
@@ -28,8 +29,8 @@ def build_row(*, context, damping):
     for name, m in ((na, a), (nb, b)):
         if m.get("youngs_modulus") is None or m.get("poisson_ratio") is None:
             raise ValueError(f"materials: '{name}' needs youngs_modulus and poisson_ratio")
-    e_star = 1.0 / ((1 - a["poisson_ratio"] ** 2) / a["youngs_modulus"]
-                    + (1 - b["poisson_ratio"] ** 2) / b["youngs_modulus"])
+    e_star, _ = effective_moduli(a["youngs_modulus"], a["poisson_ratio"], b["youngs_modulus"],
+                                 b["poisson_ratio"])
     return [e_star, damping]
 
 
