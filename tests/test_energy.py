@@ -41,6 +41,7 @@ def test_energy_budget_closes_while_a_bed_settles():
     assert budget_error(box_of_grains(150, 0.5), 120000) < 0.01
 
 
+@pytest.mark.slow  # compiles a contact loop variant of its own (110 s on the 2-core machine)
 def test_energy_bookkeeping_off_changes_nothing_but_the_energies():
     a, b = box_of_grains(30, 0.5), box_of_grains(30, 0.5)
     b.system.track_energy = False

@@ -69,7 +69,7 @@ def test_approach_follows_the_log_law(model):
     assert np.max(np.abs(v[band] / expect - 1.0)) < 5e-3
 
 
-@pytest.mark.parametrize("steps", [20, 200])
+@pytest.mark.parametrize("steps", [20, pytest.param(200, marks=pytest.mark.slow)])  # (200: 20 s)
 def test_unregularised_film_stops_at_h0_exp_minus_st(steps):
     stokes = 3.0
     sim, h, v = wall_collision("lubrication_paper", stokes, cutoff_ratio=0.0,

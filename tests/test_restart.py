@@ -97,6 +97,7 @@ def assert_same_run(a: Path, b: Path):
                 np.testing.assert_array_equal(fa["frames"][name][field][()],
                                               fb["frames"][name][field][()])
     assert (a / "particles.pvd").read_text() == (b / "particles.pvd").read_text()
+    assert 'file="vtk/particles_000000.vtp"' in (b / "particles.pvd").read_text()
 
 
 @pytest.fixture(scope="module")

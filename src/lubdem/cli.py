@@ -3,9 +3,11 @@
 ``lubdem reproduce --out DIR [--full]``, ``lubdem plot restitution SWEEP_DIR``,
 ``lubdem snapshot DIR --out PNG``.
 
-Configuration errors print one line and exit with status 2 (no traceback); a run stopped
-because it broke down exits with 3, one interrupted by Ctrl-C with 130 (both after writing a
-checkpoint).
+Exit status (docs/reliability.md): 0 done; 1 a sweep or reproduction with failed points;
+2 a bad config or set-up, or a run directory in use by another run (one line, no traceback);
+3 a run stopped because it broke down; 4 a file of the run could not be written (a full disk,
+say: the line names the file and the checkpoint kept); 130 interrupted by Ctrl-C. Runs stopped
+with 3, 4 or 130 continue with ``lubdem run --restart DIR``.
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ from pathlib import Path
 def _run(args) -> int:
     from lubdem.config import ConfigError, load_config
     from lubdem.health import BlowUp
-    from lubdem.runner import Interrupted, restart_run, run_config
+    from lubdem.io.lock import DirectoryInUse
+    from lubdem.runner import Interrupted, WriteFailed, restart_run, run_config
 
     if (args.restart is None) == (args.config is None):
         print("lubdem: error: give CONFIG --out DIR, or --restart DIR", file=sys.stderr)
@@ -42,12 +45,15 @@ def _run(args) -> int:
     except ConfigError as exc:
         print(f"lubdem: config error: {exc}", file=sys.stderr)
         return 2
-    except (ValueError, FileNotFoundError) as exc:  # set-up problems, missing checkpoint
+    except (ValueError, FileNotFoundError, DirectoryInUse) as exc:  # set-up, no checkpoint
         print(f"lubdem: error: {exc}", file=sys.stderr)
         return 2
     except BlowUp as exc:
         print(f"lubdem: run stopped: {exc}", file=sys.stderr)
         return 3
+    except WriteFailed as exc:
+        print(f"lubdem: write failed: {exc}", file=sys.stderr)
+        return 4
     except Interrupted as exc:
         print(f"lubdem: {exc}", file=sys.stderr)
         return 130
@@ -76,6 +82,10 @@ def _sweep(args) -> int:
     except ClusterError as exc:
         print(f"lubdem: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # results.csv (the points keep their own records)
+        print(f"lubdem: write failed: {exc}; rerun the sweep once the cause is fixed",
+              file=sys.stderr)
+        return 4
     failed = [r for r in rows if r["status"] != "ok"]
     for r in failed:
         print(f"lubdem: point {r['point']} failed: {r['error']}", file=sys.stderr)
@@ -162,6 +172,19 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _notices_to_stderr() -> None:
+    """Show the library's notices (``logging`` at WARNING, e.g. a lock taken over) as
+    ``lubdem: notice: ...`` lines."""
+    import logging
+
+    log = logging.getLogger("lubdem")
+    if not log.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("lubdem: notice: %(message)s"))
+        log.addHandler(handler)
+        log.propagate = False
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="lubdem", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="store_true", help="print the version and exit")
@@ -210,6 +233,7 @@ def main(argv: list[str] | None = None) -> int:
     mod.add_argument("--markdown", action="store_true", help="the reference page, as "
                      "docs/contact-models.md")
     args = parser.parse_args(argv)
+    _notices_to_stderr()
     if args.version:
         from lubdem import __version__
 

@@ -7,6 +7,7 @@ Layout of ``DIR``:
     checkpoint.h5   the whole run state every run.checkpoint_interval, written atomically;
                     ``lubdem run --restart DIR`` continues from it (``io/checkpoint.py``)
     blowup_checkpoint.h5  the state where a broken run was stopped (``health.py``)
+    lock.json       while a run writes: its host, process id and start time (``io/lock.py``)
     particles.pvd   ParaView time index of vtk/particles_NNNNNN.vtp (position, velocity,
                     radius, force, id, ...)
     fluid.pvd       with a fluid grid: index of vtk/fluid_NNNNNN.vtr (cell velocity,
@@ -15,10 +16,11 @@ Layout of ``DIR``:
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
-import os
 import signal
+import sys
 import time
 import tomllib
 from dataclasses import dataclass
@@ -26,13 +28,15 @@ from pathlib import Path
 
 import numpy as np
 
-from lubdem import __version__, health, scenarios
+from lubdem import __version__, health, memory, scenarios
 from lubdem.analysis.energy import BUDGET_RESIDUALS, BUDGET_TERMS, energy_budget, energy_row
 from lubdem.builder import build
 from lubdem.config import Config, ConfigError, parse_config
 from lubdem.coupling import GridFluid
 from lubdem.io import PvdIndex, RunFile, write_grid_vtr, write_particles_vtp
 from lubdem.io.checkpoint import read_checkpoint, write_checkpoint
+from lubdem.io.files import WriteError, reason, replace_atomic
+from lubdem.io.lock import RunLock
 from lubdem.simulation import Simulation
 
 
@@ -50,9 +54,8 @@ def series_row(sim, scenario) -> dict[str, float]:
 
 
 def write_json_atomic(path: Path, data: dict) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
-    os.replace(tmp, path)
+    text = json.dumps(data, indent=2, sort_keys=True) + "\n"
+    replace_atomic(path, lambda tmp: tmp.write_text(text))
 
 
 class _Every:
@@ -72,6 +75,24 @@ class _Every:
 
 class Interrupted(RuntimeError):
     """The run was stopped by Ctrl-C (SIGINT) after writing a checkpoint."""
+
+
+class WriteFailed(RuntimeError):
+    """A file of the run directory could not be written; the message (one line) names it, the
+    reason, and what was kept: the last intact checkpoint and how to continue from it."""
+
+
+def _write_failure(exc: WriteError, out: Path, kept: tuple[float, int] | None) -> WriteFailed:
+    again = f"once the cause is fixed, start the run again with `lubdem run CONFIG --out {out}`"
+    if kept is None:
+        where = f"no checkpoint was written yet: {again}"
+    elif not (out / CHECKPOINT).is_file():  # the directory itself vanished, say
+        where = f"its checkpoint {out / CHECKPOINT} is gone too: {again}"
+    else:
+        t, step = kept
+        where = (f"kept {out / CHECKPOINT} at t = {t:.6g} s (step {step}), with run.h5 up to "
+                 f"it: once the cause is fixed, continue with `lubdem run --restart {out}`")
+    return WriteFailed(f"could not write {exc.path}: {exc.reason}; {where}")
 
 
 class _Stop:
@@ -145,11 +166,11 @@ class _Outputs:
             name = Path("vtk") / f"particles_{k:06d}.vtp"
             write_particles_vtp(self.out / name, state.particles.x,
                                 {key: val for key, val in fields.items() if key != "position"})
-            self.pvd.add(state.time, name)
+            self.pvd.add(state.time, self.out / name)
             if cells is not None and self.fluid_pvd is not None:
                 name = Path("vtk") / f"fluid_{k:06d}.vtr"
                 write_grid_vtr(self.out / name, _grid_nodes(self.fluid), cells)
-                self.fluid_pvd.add(state.time, name)
+                self.fluid_pvd.add(state.time, self.out / name)
 
 
 def _confined_axes(cfg: Config, dim: int) -> np.ndarray | None:
@@ -164,7 +185,7 @@ class _Run:
     """One run in progress: simulation, scenario, outputs; checkpoints all of it."""
 
     def __init__(self, cfg, config_text, sim, scenario, outputs, t_end, wall_before=0.0,
-                 energy_start=None):
+                 energy_start=None, kept=None):
         self.cfg, self.config_text = cfg, config_text
         self.sim, self.scenario, self.outputs = sim, scenario, outputs
         self.t_end = t_end
@@ -173,6 +194,8 @@ class _Run:
         self.energy_start = energy_start if energy_start is not None else energy_row(sim)
         self.confined = _confined_axes(cfg, sim.system.dim)
         self.t0 = time.perf_counter()
+        #: (time [s], step) of the last checkpoint written intact, if any.
+        self.kept: tuple[float, int] | None = kept
 
     def wall_time(self) -> float:
         return self.wall_before + time.perf_counter() - self.t0
@@ -200,10 +223,20 @@ class _Run:
             "plugins": self.cfg.plugins,  # absolute paths (config.resolve_plugins)
         }
         arrays = sim.state_dict()
-        return write_checkpoint(o.out / name, arrays, meta,
+        path = write_checkpoint(o.out / name, arrays, meta,
                                 config_text=self.config_text, version=__version__)
+        if name == CHECKPOINT:
+            self.kept = (sim.state.time, sim.state.step)
+        return path
 
     def execute(self, progress: bool) -> dict:
+        """Run to the end and write the summary; a failed write raises WriteFailed."""
+        try:
+            return self._execute(progress)
+        except WriteError as exc:
+            raise _write_failure(exc, self.outputs.out, self.kept) from None
+
+    def _execute(self, progress: bool) -> dict:
         sim, o, state = self.sim, self.outputs, self.sim.state
         system = sim.system
         bar = None
@@ -250,7 +283,7 @@ class _Run:
         finally:
             if bar is not None:
                 bar.close()
-            o.rf.flush()
+            _flush_unless_failing(o.rf)
         summary = {
             "scenario": self.cfg.scenario.kind,
             "lubdem_version": __version__,
@@ -279,6 +312,17 @@ class _Run:
         return summary
 
 
+def _flush_unless_failing(rf: RunFile) -> None:
+    """Write the buffered series rows on the way out, unless a write just failed (whose error
+    must be the one reported)."""
+    failing = isinstance(sys.exc_info()[1], WriteError)
+    try:
+        rf.flush()
+    except WriteError:
+        if not failing:
+            raise
+
+
 def _schedules(cfg: Config, t_start: float):
     duration = cfg.run.duration
     frame = cfg.run.output_interval or duration / 50
@@ -292,29 +336,58 @@ def run_config(cfg: Config, out_dir: str | Path, *, config_text: str = "",
     """Build, run and write ``cfg`` into ``out_dir``; returns the summary dict.
 
     Raises ValueError for a set-up that cannot run (nothing is written then),
+    ``io.lock.DirectoryInUse`` if another live run writes into ``out_dir``,
     ``health.BlowUp`` when the run breaks down and ``Interrupted`` on Ctrl-C (both after a
-    checkpoint)."""
+    checkpoint), ``WriteFailed`` when a file cannot be written (after which the last
+    checkpoint is intact)."""
     system, state = build(cfg)
+    memory.check(system, state)
     sim = Simulation(system, state)
     scenario = scenarios.get(cfg.scenario.kind)(sim, cfg)
     sim.observers.append(scenario.observe)
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    for stale in (CHECKPOINT, BLOWUP_CHECKPOINT, "summary.json"):
-        (out / stale).unlink(missing_ok=True)
-    pvd = PvdIndex(out / "particles.pvd") if cfg.run.vtk else None
-    if pvd:
-        (out / "vtk").mkdir(exist_ok=True)
-    rf = RunFile.create(out / "run.h5", config_text=config_text, version=__version__,
-                        seed=cfg.run.seed, attrs={"dt": system.dt, "dim": system.dim})
-    fluid = grid_fluid(system)
-    fluid_pvd = PvdIndex(out / "fluid.pvd") if pvd and fluid else None
-    outputs = _Outputs(out, rf, pvd, *_schedules(cfg, state.time), fluid, fluid_pvd)
-    run = _Run(cfg, config_text, sim, scenario, outputs, state.time + cfg.run.duration)
-    run.check()
-    rf.append_series(**series_row(sim, scenario))
-    outputs.write_frame(state)
-    return run.execute(progress)
+    with _setting_up(out, None):
+        out.mkdir(parents=True, exist_ok=True)
+    with _locked(out, None):
+        with _setting_up(out, None):
+            for stale in (CHECKPOINT, BLOWUP_CHECKPOINT, "summary.json"):
+                (out / stale).unlink(missing_ok=True)
+            pvd = PvdIndex(out / "particles.pvd") if cfg.run.vtk else None
+            if pvd:
+                (out / "vtk").mkdir(exist_ok=True)
+            rf = RunFile.create(out / "run.h5", config_text=config_text, version=__version__,
+                                seed=cfg.run.seed, attrs={"dt": system.dt, "dim": system.dim})
+            fluid = grid_fluid(system)
+            fluid_pvd = PvdIndex(out / "fluid.pvd") if pvd and fluid else None
+            outputs = _Outputs(out, rf, pvd, *_schedules(cfg, state.time), fluid, fluid_pvd)
+            run = _Run(cfg, config_text, sim, scenario, outputs, state.time + cfg.run.duration)
+            run.check()
+            rf.append_series(**series_row(sim, scenario))
+            outputs.write_frame(state)
+        return run.execute(progress)
+
+
+@contextlib.contextmanager
+def _setting_up(out: Path, kept: tuple[float, int] | None):
+    """OSErrors of the block (the writes before the first step) come out as WriteFailed."""
+    try:
+        yield
+    except OSError as exc:
+        named = exc if isinstance(exc, WriteError) else WriteError(
+            exc.filename or out, reason(exc), exc.errno)
+        raise _write_failure(named, out, kept) from None
+
+
+@contextlib.contextmanager
+def _locked(out: Path, kept: tuple[float, int] | None):
+    """Hold the run directory's lock for the block (``io/lock.py``)."""
+    lock = RunLock(out)
+    with _setting_up(out, kept):
+        lock.acquire()
+    try:
+        yield
+    finally:
+        lock.release()
 
 
 def restart_run(out_dir: str | Path, *, progress: bool = False) -> dict:
@@ -322,6 +395,7 @@ def restart_run(out_dir: str | Path, *, progress: bool = False) -> dict:
     On the same machine and thread count the result is bitwise the uninterrupted run's."""
     out = Path(out_dir)
     arrays, meta, config_text = read_checkpoint(out / CHECKPOINT)
+    kept = (float(arrays["time"]), int(arrays["step"]))
     try:
         data = tomllib.loads(config_text)
     except tomllib.TOMLDecodeError as exc:
@@ -330,28 +404,32 @@ def restart_run(out_dir: str | Path, *, progress: bool = False) -> dict:
         data["plugins"] = meta["plugins"]
     cfg = parse_config(data)
     cfg.run.threads = meta["threads"]  # as run, even if set by `lubdem run --threads`
-    system, _ = build(cfg)
+    system, built = build(cfg)
+    memory.check(system, built)
     fluid = grid_fluid(system)
     sim = Simulation.restore(system, arrays)
     sim.diagnostics.update(meta["diagnostics"])  # (a checkpoint before state_dict had none)
     scenario = scenarios.get(cfg.scenario.kind)(sim, cfg)
     scenario.load_state_dict(meta["scenario"])
     sim.observers.append(scenario.observe)
-    rf = RunFile(out / "run.h5")
-    rf.truncate(meta["series_rows"], meta["frames"])
-    pvd = None
-    if meta["pvd"] is not None:
-        pvd = PvdIndex(out / "particles.pvd")
-        pvd.entries = [tuple(e) for e in meta["pvd"]]
-    fluid_pvd = None
-    if meta.get("fluid_pvd") is not None:
-        fluid_pvd = PvdIndex(out / "fluid.pvd")
-        fluid_pvd.entries = [tuple(e) for e in meta["fluid_pvd"]]
-    schedules = _schedules(cfg, 0.0)
-    for every, key in zip(schedules, ("next_frame", "next_series", "next_checkpoint")):
-        every.next = meta[key]
-    (out / BLOWUP_CHECKPOINT).unlink(missing_ok=True)
-    outputs = _Outputs(out, rf, pvd, *schedules, fluid, fluid_pvd)
-    run = _Run(cfg, config_text, sim, scenario, outputs, meta["t_end"], meta["wall_time"],
-               meta.get("energy_start"))
-    return run.execute(progress)
+    with _locked(out, kept):
+        with _setting_up(out, kept):
+            (out / f".{CHECKPOINT}.tmp").unlink(missing_ok=True)  # a killed checkpoint write's
+            rf = RunFile(out / "run.h5")
+            rf.truncate(meta["series_rows"], meta["frames"])
+            pvd = None
+            if meta["pvd"] is not None:
+                pvd = PvdIndex(out / "particles.pvd")
+                pvd.entries = [tuple(e) for e in meta["pvd"]]
+            fluid_pvd = None
+            if meta.get("fluid_pvd") is not None:
+                fluid_pvd = PvdIndex(out / "fluid.pvd")
+                fluid_pvd.entries = [tuple(e) for e in meta["fluid_pvd"]]
+            schedules = _schedules(cfg, 0.0)
+            for every, key in zip(schedules, ("next_frame", "next_series", "next_checkpoint")):
+                every.next = meta[key]
+            (out / BLOWUP_CHECKPOINT).unlink(missing_ok=True)
+        outputs = _Outputs(out, rf, pvd, *schedules, fluid, fluid_pvd)
+        run = _Run(cfg, config_text, sim, scenario, outputs, meta["t_end"], meta["wall_time"],
+                   meta.get("energy_start"), kept)
+        return run.execute(progress)

@@ -9,8 +9,9 @@ Layout of a checkpoint (HDF5)::
            config   the run's config text
            lubdem_version
 
-The file is written beside its final name, flushed to disk and then renamed over it, so a
-crash leaves either the previous checkpoint or the new one, never half of one.
+The file is built in memory, written beside its final name, flushed to disk and then renamed
+over it (``files.write_h5_atomic``), so a crash or a full disk leaves either the previous
+checkpoint or the new one, never half of one.
 """
 
 from __future__ import annotations
@@ -22,14 +23,14 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from lubdem.io.files import write_h5_atomic
+
 STATE = "state"
 
 
 def write_checkpoint(path: str | os.PathLike, state: dict[str, np.ndarray], meta: dict, *,
                      config_text: str, version: str) -> Path:
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    with h5py.File(tmp, "w") as f:
+    def fill(f: h5py.File) -> None:
         group = f.create_group(STATE)
         for key, value in state.items():
             arr = np.asarray(value)
@@ -40,10 +41,8 @@ def write_checkpoint(path: str | os.PathLike, state: dict[str, np.ndarray], meta
         f.attrs["meta"] = json.dumps(meta)
         f.attrs["config"] = config_text
         f.attrs["lubdem_version"] = version
-    with open(tmp, "rb+") as fh:  # the data must be on disk before the rename
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
-    return path
+
+    return write_h5_atomic(path, fill)
 
 
 def read_checkpoint(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict, str]:

@@ -12,11 +12,14 @@ Layout::
     /summary     group whose attributes hold scalar results
 
 The file is open only while it is written (``RunFile``), so it stays readable up to its last
-write if the run crashes.
+write if the run crashes or is killed (``tests/test_faults.py`` kills runs inside its writes).
+Each write first reserves its room on disk (``files.reserve``): a full disk fails the write
+with a WriteError before HDF5 touches the file.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import time
 from datetime import datetime, timezone
@@ -25,16 +28,22 @@ from typing import Any, Mapping
 import h5py
 import numpy as np
 
+from lubdem.io.files import RESERVE_OVERHEAD, reserve, write_h5_atomic, writing
+
 __all__ = ["RunFile", "read_series", "read_frame", "read_fluid_frame", "frame_count",
            "read_config_text"]
 
 _SCALAR_TYPES = (bool, int, float, str, np.bool_, np.integer, np.floating)
 
+#: Rows per chunk of the resizable 1-D datasets (series columns, frame times).
+CHUNK_ROWS = 1024
+
 
 def _extend(group: h5py.Group, name: str, values: list[float]) -> None:
     """Append ``values`` to the resizable float64 dataset ``group[name]`` (created if absent)."""
     if name not in group:
-        group.create_dataset(name, shape=(0,), maxshape=(None,), chunks=(1024,), dtype="f8")
+        group.create_dataset(name, shape=(0,), maxshape=(None,), chunks=(CHUNK_ROWS,),
+                             dtype="f8")
     ds = group[name]
     n = ds.shape[0]
     ds.resize((n + len(values),))
@@ -74,6 +83,17 @@ class RunFile:
         self._rows: list[dict[str, float]] = []
         self._last_flush = time.monotonic()
 
+    @contextlib.contextmanager
+    def _append(self, payload: int = 0):
+        """The file open for appending ``payload`` bytes of data (plus the buffered rows),
+        its room reserved first; OSErrors come out as WriteError naming the file."""
+        columns = len(self._rows[0]) if self._rows else 0
+        need = payload + RESERVE_OVERHEAD + 8 * (len(self._rows) + CHUNK_ROWS) * (columns + 1)
+        with writing(self.path):
+            reserve(self.path, need)
+            with h5py.File(self.path, "a") as f:
+                yield f
+
     @classmethod
     def create(
         cls,
@@ -85,13 +105,15 @@ class RunFile:
         attrs: Mapping[str, Any] | None = None,
     ) -> "RunFile":
         """Create (truncate) ``path`` with root attributes and the ``/config`` text."""
-        with h5py.File(path, "w") as f:
+        def fill(f: h5py.File) -> None:
             f.attrs["lubdem_version"] = str(version)
             f.attrs["seed"] = int(seed)
             f.attrs["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
             for key, val in (attrs or {}).items():
                 f.attrs[key] = val
             f.create_dataset("config", data=config_text, dtype=h5py.string_dtype("utf-8"))
+
+        write_h5_atomic(path, fill)
         return cls(path)
 
     @property
@@ -106,7 +128,7 @@ class RunFile:
     def truncate(self, series_rows: int, frames: int) -> None:
         """Drop series rows and frames beyond the given counts (a restart rewrites them)."""
         self.flush()
-        with h5py.File(self.path, "a") as f:
+        with self._append() as f:
             for ds in f.get("series", {}).values():
                 ds.resize((min(series_rows, ds.shape[0]),))
             if "frame_times" in f:
@@ -155,7 +177,9 @@ class RunFile:
         Returns the frame number (0-based). Empty (n = 0) fields are allowed.
         """
         k = self._frames
-        with h5py.File(self.path, "a") as f:
+        payload = sum(np.asarray(a).nbytes for a in fields.values())
+        payload += sum(np.asarray(a).nbytes for a in (fluid or {}).values())
+        with self._append(payload) as f:
             self._write_rows(f)
             _frame_group(f.require_group("frames"), k, time, fields)
             if fluid is not None:
@@ -173,7 +197,7 @@ class RunFile:
         for key, val in summary.items():
             if val is not None and not isinstance(val, _SCALAR_TYPES):
                 raise TypeError(f"summary value {key!r} is not a scalar: {type(val).__name__}")
-        with h5py.File(self.path, "a") as f:
+        with self._append(64 * len(summary)) as f:
             self._write_rows(f)
             group = f.require_group("summary")
             for key, val in summary.items():
@@ -182,7 +206,7 @@ class RunFile:
     def flush(self) -> None:
         """Write the buffered series rows."""
         if self._rows:
-            with h5py.File(self.path, "a") as f:
+            with self._append() as f:
                 self._write_rows(f)
 
     def close(self) -> None:

@@ -18,6 +18,8 @@ from typing import Mapping
 import numpy as np
 from pyevtk.vtk import VtkFile, VtkPolyData, np_to_vtk
 
+from lubdem.io.files import replace_atomic, writing
+
 __all__ = ["write_particles_vtp", "write_grid_vtr", "PvdIndex"]
 
 
@@ -71,42 +73,43 @@ def write_particles_vtp(
     conn = np.arange(n, dtype=np.int64)  # each vertex cell holds one point
     offs = np.arange(1, n + 1, dtype=np.int64)  # end index of each cell
 
-    base = path.parent / f".{path.stem}.{uuid.uuid4().hex}.tmp"
-    w = VtkFile(str(base), VtkPolyData)  # pyevtk appends ".vtp" itself
-    tmp = Path(w.filename)
-    blocks: list[np.ndarray] = []  # appended in the same order as the headers
+    with writing(path):  # (OSErrors name the file)
+        base = path.parent / f".{path.stem}.{uuid.uuid4().hex}.tmp"
+        w = VtkFile(str(base), VtkPolyData)  # pyevtk appends ".vtp" itself
+        tmp = Path(w.filename)
+        blocks: list[np.ndarray] = []  # appended in the same order as the headers
 
-    def header(name: str, a: np.ndarray) -> None:
-        ncomp = 1 if a.ndim == 1 else a.shape[1]
-        w.addHeader(name, a.dtype.name, n, ncomp)
-        blocks.append(a)
+        def header(name: str, a: np.ndarray) -> None:
+            ncomp = 1 if a.ndim == 1 else a.shape[1]
+            w.addHeader(name, a.dtype.name, n, ncomp)
+            blocks.append(a)
 
-    try:
-        w.openGrid()
-        # strings: pyevtk's openPiece treats integer 0 as "not given"
-        w.openPiece(npoints=str(n), nverts=str(n))
-        w.openData("Point")
-        for name, a in data.items():
-            header(name, a)
-        w.closeData("Point")
-        w.openElement("Points")
-        header("points", pos)
-        w.closeElement("Points")
-        w.openElement("Verts")
-        header("connectivity", conn)
-        header("offsets", offs)
-        w.closeElement("Verts")
-        w.closePiece()
-        w.closeGrid()
-        for a in blocks:
-            w.appendHeader(a.dtype.name, n, 1 if a.ndim == 1 else a.shape[1])
-            w.xml.stream.write(a.tobytes(order="C"))  # interleaved xyz, as VTK expects
-        w.save()
-        os.replace(tmp, path)
-    except BaseException:
-        w.xml.stream.close()
-        tmp.unlink(missing_ok=True)
-        raise
+        try:
+            w.openGrid()
+            # strings: pyevtk's openPiece treats integer 0 as "not given"
+            w.openPiece(npoints=str(n), nverts=str(n))
+            w.openData("Point")
+            for name, a in data.items():
+                header(name, a)
+            w.closeData("Point")
+            w.openElement("Points")
+            header("points", pos)
+            w.closeElement("Points")
+            w.openElement("Verts")
+            header("connectivity", conn)
+            header("offsets", offs)
+            w.closeElement("Verts")
+            w.closePiece()
+            w.closeGrid()
+            for a in blocks:
+                w.appendHeader(a.dtype.name, n, 1 if a.ndim == 1 else a.shape[1])
+                w.xml.stream.write(a.tobytes(order="C"))  # interleaved xyz, as VTK expects
+            w.save()
+            os.replace(tmp, path)
+        except BaseException:
+            w.xml.stream.close()
+            tmp.unlink(missing_ok=True)
+            raise
     return path
 
 
@@ -134,13 +137,8 @@ class PvdIndex:
         for t, f in self.entries:
             ET.SubElement(coll, "DataSet", timestep=repr(t), group="", part="0", file=f)
         ET.indent(root)
-        tmp = self.path.parent / f".{self.path.name}.{uuid.uuid4().hex}.tmp"
-        try:
-            ET.ElementTree(root).write(tmp, encoding="utf-8", xml_declaration=True)
-            os.replace(tmp, self.path)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
+        replace_atomic(self.path, lambda tmp: ET.ElementTree(root).write(
+            tmp, encoding="utf-8", xml_declaration=True))
 
 
 def write_grid_vtr(path: str | os.PathLike, nodes: list[np.ndarray],
@@ -173,10 +171,11 @@ def write_grid_vtr(path: str | os.PathLike, nodes: list[np.ndarray],
         else:
             data[name] = np.asfortranarray(a)
     base = path.parent / f".{path.stem}.{uuid.uuid4().hex}.tmp"
-    written = Path(gridToVTK(str(base), *axes, cellData=data))
-    try:
-        os.replace(written, path)
-    except BaseException:
-        written.unlink(missing_ok=True)
-        raise
+    with writing(path):
+        try:
+            written = Path(gridToVTK(str(base), *axes, cellData=data))
+            os.replace(written, path)
+        except BaseException:
+            Path(f"{base}.vtr").unlink(missing_ok=True)
+            raise
     return path

@@ -5,7 +5,6 @@ directories that ``lubdem.reproduce.reproduce`` fills (they can also be rebuilt 
 from __future__ import annotations
 
 import html
-import json
 import math
 from pathlib import Path
 

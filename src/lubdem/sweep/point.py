@@ -9,7 +9,10 @@
 process id of the attempt) when an attempt starts, ``ok`` or ``failed`` once it ends, ``ok``
 only after ``summary.json`` is complete. A point is done when it says ``ok`` for the same config
 fingerprint. Each attempt starts from an empty directory, so the files of an attempt whose
-worker died, or of an older config, never mix with the new run's.
+worker died, or of an older config, never mix with the new run's. A point whose directory is
+held by a live run (``io/lock.py``) fails instead. An attempt that fails because a file could
+not be written (a full disk) leaves only its ``point.json``: its partial files could not be
+continued anyway, and the room they free lets the sweep record the failure.
 """
 
 from __future__ import annotations
@@ -23,7 +26,8 @@ from pathlib import Path
 
 import tomli_w
 
-from lubdem.runner import write_json_atomic
+from lubdem.io.lock import DirectoryInUse, holder
+from lubdem.runner import WriteFailed, write_json_atomic
 from lubdem.sweep.spec import Point
 
 POINTS = "points"
@@ -66,9 +70,15 @@ def record_failure(directory: str | Path, index: int, params: dict, fingerprint:
     return _commit(Path(directory), info, {})
 
 
+def _remove_run_files(d: Path) -> None:
+    for path in d.iterdir():
+        if path.name not in ("config.toml", "point.json"):
+            shutil.rmtree(path) if path.is_dir() else path.unlink(missing_ok=True)
+
+
 def run_point(directory: str, index: int, params: dict, config: dict, fingerprint: str) -> dict:
     """Run one point into ``directory`` (in a worker process); never raises: a failure is
-    returned, and recorded in point.json, with its message."""
+    returned, and recorded in point.json where the disk allows, with its message."""
     from lubdem.config import parse_config
     from lubdem.runner import run_config
 
@@ -76,6 +86,8 @@ def run_point(directory: str, index: int, params: dict, config: dict, fingerprin
     info = {"point": index, "params": params, "fingerprint": fingerprint,
             "host": socket.gethostname(), "pid": os.getpid()}
     try:
+        if holder(d) is not None:
+            raise DirectoryInUse(f"{d} is in use by another run ({holder(d)})")
         if d.exists():
             shutil.rmtree(d)  # a killed or outdated attempt's files
         d.mkdir(parents=True)
@@ -86,6 +98,11 @@ def run_point(directory: str, index: int, params: dict, config: dict, fingerprin
     except Exception as exc:  # a failing point is recorded while the others go on
         info.update(status="failed", error=f"{type(exc).__name__}: {exc}",
                     traceback=traceback.format_exc())
-        return _commit(d, info, {})
+        if isinstance(exc, WriteFailed):
+            _remove_run_files(d)
+        try:
+            return _commit(d, info, {})
+        except OSError:  # no room even for point.json: results.csv still gets the reason
+            return {**info, "summary": {}}
     info.update(status="ok", error="")
     return _commit(d, info, summary)

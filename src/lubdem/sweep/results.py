@@ -13,10 +13,11 @@ import csv
 import io
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
+
+from lubdem.io.files import replace_atomic
 
 FIXED = ("point", "run_dir")
 STATUS = ("status", "error")
@@ -49,9 +50,7 @@ def write_results(path: Path, param_columns: list[str], rows: list[dict]) -> Non
                     r["status"], r.get("error", ""),
                     *(_cell(summary[k]) if k in summary and summary[k] is not None else ""
                       for k in scalars)])
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(buf.getvalue())
-    os.replace(tmp, path)
+    replace_atomic(path, lambda tmp: tmp.write_text(buf.getvalue()))
 
 
 def _parse(text: str):

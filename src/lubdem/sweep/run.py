@@ -18,6 +18,7 @@ import os
 import uuid
 from pathlib import Path
 
+from lubdem.io.files import writing
 from lubdem.sweep.cluster import check_target, connect
 from lubdem.sweep.point import (POINTS, committed, finished, point_dir, record_failure,
                                 run_point)
@@ -72,7 +73,9 @@ def run_sweep(sweep: Sweep, points: list[Point], out: str | Path, *, scheduler=N
     """Run every point not already done, on ``scheduler`` (an address or a cluster object)
     or on a LocalCluster of ``workers`` processes (default: one per core, at most one per
     point to run); returns one row per point (see ``results.py``). Raises
-    ``cluster.ClusterError`` if the cluster cannot be set up or reached."""
+    ``cluster.ClusterError`` if the cluster cannot be set up or reached, and
+    ``io.files.WriteError`` if ``results.csv`` cannot be written (the points' own records,
+    ``point.json``, are kept: a rerun gathers them)."""
     return run_sweeps([(sweep, points, out)], scheduler=scheduler, workers=workers,
                       progress=progress)[0]
 
@@ -104,7 +107,8 @@ def run_sweeps(jobs: list[tuple[Sweep, list[Point], str | Path]], *, scheduler=N
         def save(rows=rows, out=out, columns=sweep.columns):
             write_results(out / "results.csv", columns, [rows[k] for k in sorted(rows)])
 
-        save()
+        with writing(out / "results.csv"):
+            save()
         savers.append(save)
 
     def result():
@@ -123,6 +127,7 @@ def run_sweeps(jobs: list[tuple[Sweep, list[Point], str | Path]], *, scheduler=N
         tag = {f"{topic}-{j}-{pt.name}": j * POINT_STRIDE + pt.index for j, pt in todo}
         _watch(client, topic, tag, bar)
         futures = {}
+        unsaved: dict[int, OSError] = {}  # sweeps whose results.csv last failed to write
         for j, pt in todo:
             directory = point_dir(Path(jobs[j][2]), pt)
             futures[client.submit(_attempt, topic, str(directory), pt.index, pt.params,
@@ -142,7 +147,12 @@ def run_sweeps(jobs: list[tuple[Sweep, list[Point], str | Path]], *, scheduler=N
                 fut.release()
                 tables[j][pt.index].update(status=res["status"], error=res["error"],
                                            summary=res["summary"])
-                savers[j]()
+                try:
+                    savers[j]()
+                except OSError as exc:  # (a full disk): written again with the next point
+                    unsaved[j] = exc
+                else:
+                    unsaved.pop(j, None)
                 bar.finished(res["status"] == "ok")
         except BaseException:  # Ctrl-C: stop the remaining points before leaving
             client.cancel(list(futures))
@@ -151,6 +161,9 @@ def run_sweeps(jobs: list[tuple[Sweep, list[Point], str | Path]], *, scheduler=N
             client.unsubscribe_topic(topic)
             client.unsubscribe_topic("all")
             bar.close()
+    for j in unsaved:  # one last try, now that the points' runs have stopped writing
+        with writing(Path(jobs[j][2]) / "results.csv"):
+            savers[j]()
     return result()
 
 
