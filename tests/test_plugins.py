@@ -15,6 +15,7 @@ EXAMPLE = ROOT / "examples" / "plugin_collision.toml"
 PLUGIN = ROOT / "examples" / "plugins" / "hertz_constant_damping.py"
 
 
+@pytest.mark.slow  # (31 s, compiling its own loop; test_guide runs a plugin from the CLI too)
 def test_plugin_model_runs_from_the_cli_and_matches_hertz(tmp_path):
     out = tmp_path / "run"
     res = subprocess.run([sys.executable, "-m", "lubdem.cli", "run", str(EXAMPLE), "--out",

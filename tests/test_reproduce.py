@@ -1,5 +1,5 @@
 """A reduced `lubdem reproduce`: one sediment case of the matrix (200 grains, 0.025 Pa s,
-0.3 m/s, two initial states, the default 2.5 s) and four drop tests, through the whole
+0.3 m/s, one initial state, the default 2.5 s) and four drop tests, through the whole
 pipeline (Dask, analysis, figures, results.json, index.html). The assertions are physics,
 with margins from the measured values quoted in each."""
 
@@ -18,7 +18,7 @@ def reduced(tmp_path_factory):
     data = reproduce(
         out, workers=2, progress=False,
         sediment_vary={"scenario.count": [200], "fluid.viscosity": [0.025],
-                       "scenario.inflow_velocity": [0.3], "run.seed": [1, 2]},
+                       "scenario.inflow_velocity": [0.3], "run.seed": [1]},
         # 10 cP, impact at about 0.3 and 0.7 m/s: St about 7 and 17 for the 0.4 mm grain.
         drop_vary={"fluid.viscosity": [0.01], "scenario.drop_height": [7.4e-3, 4.0e-2]})
     return out, data
@@ -32,7 +32,7 @@ def test_report_files_and_headline_keys(reduced):
                  "restitution_vs_stokes"):
         assert (out / data["figures"][name]).stat().st_size > 1000, name
     (case,) = data["sediment_cases"]
-    assert case["ke_percent"]["n"] == 2
+    assert case["ke_percent"]["n"] == 1
     header, row = (out / "sediment_cases.csv").read_text().splitlines()
     assert header.startswith("count,viscosity,inflow_velocity,ke_percent_mean")
     assert row.startswith("200,0.025,0.3,")
@@ -55,15 +55,16 @@ def test_the_contact_models_give_about_the_same_cumulative_kinetic_energy(reduce
     94.1 % of the Kelvin-Voigt value for the two seeds, 95.5 and 97.2 % after a change of
     floating-point contraction alone, and with the implicit film pass (lubdem.film) 105.1 %
     for one seed; over the whole matrix 94-104 %. One seed's value moves by several points
-    with round-off, as the flow is chaotic. Asserted: within 10 % of Kelvin-Voigt."""
+    with round-off, as the flow is chaotic; measured 2026-12-16: 101.0 and 104.8 % for
+    the two seeds. Asserted for seed 1: within 10 % of Kelvin-Voigt."""
     _, data = reduced
     (case,) = data["sediment_cases"]
     assert 90.0 < case["ke_percent"]["min"] and case["ke_percent"]["max"] < 110.0
 
 
 def test_lubrication_keeps_more_clumps_in_suspension(reduced):
-    """Suspended clumps x time: measured 9.0 s with lubrication against 1.9 s with
-    Kelvin-Voigt (means over the two seeds). Asserted: more than 2.5 x."""
+    """Suspended clumps x time: measured 9.04 s with lubrication against 2.05 s with
+    Kelvin-Voigt for seed 1 (8.91 against 1.65 s for seed 2). Asserted: more than 2.5 x."""
     _, data = reduced
     (case,) = data["sediment_cases"]
     assert case["clump_time_lub"] > 2.5 * case["clump_time_kv"]

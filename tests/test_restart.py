@@ -109,6 +109,7 @@ def reference(tmp_path_factory):
     return root
 
 
+@pytest.mark.slow  # (16 s; test_faults kills runs inside their writes in the default suite)
 def test_sigkill_then_restart_is_bitwise_identical(reference):
     out = reference / "killed"
     proc = lubdem("run", reference / "run.toml", "--out", out)

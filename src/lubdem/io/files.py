@@ -95,8 +95,10 @@ RESERVE_OVERHEAD = 256 * 1024
 def reserve(path: str | os.PathLike, nbytes: int) -> None:
     """Allocate ``nbytes`` on disk past the end of ``path`` (an existing file), so that the
     write that follows cannot run out of space. Raises WriteError (nothing is changed) if the
-    file system cannot give them; file systems without allocation support are left to the
-    write itself."""
+    file system cannot give them; file systems (and systems: macOS) without allocation
+    support are left to the write itself."""
+    if not hasattr(os, "posix_fallocate"):
+        return
     with writing(path):
         fd = os.open(path, os.O_RDWR)
         try:
