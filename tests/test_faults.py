@@ -216,6 +216,18 @@ def test_a_second_run_into_a_directory_in_use_is_refused(reference, capsys):
     assert not (out / LOCK).exists()
 
 
+def test_a_sweep_point_whose_directory_a_live_run_holds_fails_and_is_not_cleared(tmp_path):
+    from lubdem.sweep.point import run_point
+
+    d = tmp_path / "p0000"
+    d.mkdir()
+    (d / "run.h5").write_text("the live run's")
+    with RunLock(d):
+        res = run_point(str(d), 0, {}, _cfg_dict(), "fingerprint")
+    assert res["status"] == "failed" and "is in use by another run" in res["error"]
+    assert (d / "run.h5").read_text() == "the live run's" and not (d / "point.json").exists()
+
+
 def test_a_lock_left_by_a_killed_run_is_taken_over_with_a_notice(reference, tmp_path):
     out = tmp_path / "stale"
     proc = subprocess.Popen([sys.executable, "-m", "lubdem.cli", "run",

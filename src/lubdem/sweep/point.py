@@ -26,7 +26,7 @@ from pathlib import Path
 
 import tomli_w
 
-from lubdem.io.lock import DirectoryInUse, holder
+from lubdem.io.lock import holder
 from lubdem.runner import WriteFailed, write_json_atomic
 from lubdem.sweep.spec import Point
 
@@ -85,9 +85,11 @@ def run_point(directory: str, index: int, params: dict, config: dict, fingerprin
     d = Path(directory)
     info = {"point": index, "params": params, "fingerprint": fingerprint,
             "host": socket.gethostname(), "pid": os.getpid()}
+    busy = holder(d)
+    if busy is not None:  # another attempt writes there: its files and record stay as they are
+        return {**info, "status": "failed", "summary": {},
+                "error": f"DirectoryInUse: {d} is in use by another run ({busy})"}
     try:
-        if holder(d) is not None:
-            raise DirectoryInUse(f"{d} is in use by another run ({holder(d)})")
         if d.exists():
             shutil.rmtree(d)  # a killed or outdated attempt's files
         d.mkdir(parents=True)
