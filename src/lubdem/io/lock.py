@@ -17,7 +17,7 @@ import socket
 from datetime import datetime, timezone
 from pathlib import Path
 
-__all__ = ["LOCK", "DirectoryInUse", "RunLock", "holder"]
+__all__ = ["LOCK", "DirectoryInUse", "RunLock", "holder", "in_use"]
 
 LOCK = "lock.json"
 
@@ -31,6 +31,12 @@ class DirectoryInUse(RuntimeError):
 def _describe(info: dict) -> str:
     return (f"pid {info.get('pid', '?')} on {info.get('host', '?')}, started "
             f"{info.get('started', '?')}")
+
+
+def in_use(directory: str | os.PathLike, info: dict) -> str:
+    """The one line saying that the run ``info`` (a holder) holds ``directory``."""
+    return (f"{directory} is in use by another run ({_describe(info)}); wait for it to end or "
+            "choose another directory")
 
 
 def _read(fd: int) -> dict:
@@ -59,9 +65,7 @@ class RunLock:
             except BlockingIOError:
                 info = _read(fd)
                 os.close(fd)
-                raise DirectoryInUse(f"{self.path.parent} is in use by another run "
-                                     f"({_describe(info)}); wait for it to end or choose "
-                                     "another directory") from None
+                raise DirectoryInUse(in_use(self.path.parent, info)) from None
             except BaseException:
                 os.close(fd)
                 raise

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import tomli_w
 
-from lubdem.io.lock import holder
+from lubdem.io.lock import holder, in_use
 from lubdem.runner import WriteFailed, write_json_atomic
 from lubdem.sweep.spec import Point
 
@@ -72,8 +72,12 @@ def record_failure(directory: str | Path, index: int, params: dict, fingerprint:
 
 def _remove_run_files(d: Path) -> None:
     for path in d.iterdir():
-        if path.name not in ("config.toml", "point.json"):
-            shutil.rmtree(path) if path.is_dir() else path.unlink(missing_ok=True)
+        if path.name in ("config.toml", "point.json"):
+            continue
+        if path.is_dir():
+            shutil.rmtree(path)
+        else:
+            path.unlink(missing_ok=True)
 
 
 def run_point(directory: str, index: int, params: dict, config: dict, fingerprint: str) -> dict:
@@ -88,7 +92,7 @@ def run_point(directory: str, index: int, params: dict, config: dict, fingerprin
     busy = holder(d)
     if busy is not None:  # another attempt writes there: its files and record stay as they are
         return {**info, "status": "failed", "summary": {},
-                "error": f"DirectoryInUse: {d} is in use by another run ({busy})"}
+                "error": f"DirectoryInUse: {in_use(d, busy)}"}
     try:
         if d.exists():
             shutil.rmtree(d)  # a killed or outdated attempt's files
