@@ -31,6 +31,8 @@ def test_newtons_third_law(name, dim):
 @pytest.mark.parametrize("film", [None, "lubrication_paper", "lubrication_rough"])
 @pytest.mark.parametrize("name", MODELS)
 def test_energy_budget_closes_dry_and_wet(name, film):
+    if film and registry.get(name).wet:
+        pytest.skip("a wet model takes no film on it")
     budget = testing.check_energy_closes(registry.get(name), film=film)
     if film:
         assert budget["lubrication_dissipation"] > 0
@@ -46,6 +48,8 @@ def test_compiled_equals_plain_python(name, tmp_path):
 @pytest.mark.parametrize("name", [n if n == "kelvin_voigt" else pytest.param(n, marks=pytest.mark.slow)
                                   for n in MODELS])  # (the others: 27 s, behind slow)
 def test_drop_test_against_the_closed_forms(name, film, tmp_path):
+    if film and registry.get(name).wet:
+        pytest.skip("a wet model takes no film on it")
     s = testing.check_drop_test(registry.get(name), tmp_path, film=film)
     assert s["contact_model"] == (film or name)
 
@@ -70,7 +74,8 @@ def parse(contact=None, materials=None, **extra):
 
 def test_config_tables_come_from_the_declarations():
     with pytest.raises(ConfigError, match=r"contact.model = 'hooke': allowed values are "
-                                          r"'kelvin_voigt', 'hertz_mindlin', 'lubrication_paper'"):
+                                          r"'kelvin_voigt', 'hertz_mindlin', 'lubrication_pfc2d', "
+                                          r"'lubrication_paper'"):
         parse({"model": "hooke"})
     with pytest.raises(ConfigError, match=r"unknown key 'contact.stiffnes'.*allowed keys here: "
                                           r"collision_time, friction"):

@@ -83,5 +83,5 @@ def test_lubdem_models_lists_lubdems_and_a_plugins_models():
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     names = [line.split()[0] for line in res.stdout.splitlines()]
-    assert names == ["kelvin_voigt", "hertz_mindlin", "hertz_constant_damping",
-                     "lubrication_paper", "lubrication_rough"]
+    assert names == ["kelvin_voigt", "hertz_mindlin", "lubrication_pfc2d",
+                     "hertz_constant_damping", "lubrication_paper", "lubrication_rough"]

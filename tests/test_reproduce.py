@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from lubdem.io import read_series
-from lubdem.reproduce import reproduce
+from lubdem.reproduce import pfc2d, reproduce
 
 
 @pytest.fixture(scope="module")
@@ -20,7 +20,8 @@ def reduced(tmp_path_factory):
         sediment_vary={"scenario.count": [200], "fluid.viscosity": [0.025],
                        "scenario.inflow_velocity": [0.3], "run.seed": [1]},
         # 10 cP, impact at about 0.3 and 0.7 m/s: St about 7 and 17 for the 0.4 mm grain.
-        drop_vary={"fluid.viscosity": [0.01], "scenario.drop_height": [7.4e-3, 4.0e-2]})
+        drop_vary={"fluid.viscosity": [0.01], "scenario.drop_height": [7.4e-3, 4.0e-2]},
+        pfc2d_points=[pfc2d.Point(0.025, 0.1, "approach", False, mu) for mu in (0.001, 0.025)])
     return out, data
 
 
@@ -94,3 +95,32 @@ def test_full_settings_use_the_papers_run_times_and_five_seeds():
                          (0.001, 0.3): 2.5, (0.01, 0.3): 2.5, (0.025, 0.3): 2.5}
     _, default = studies()["sediment"]
     assert len(default) == 72 and {p.config["run"]["duration"] for p in default} == {2.5}
+
+
+def test_the_pfc2d_study_in_the_report(reduced):
+    """Two points of the St_c study: one Lambda at 1 and 25 cP (dt 25 times apart) give the
+    same St_c (measured 4.85 for both); the report's keys, figure and section."""
+    out, data = reduced
+    rows = data["pfc2d_critical_stokes"]
+    assert [r["viscosity"] for r in rows] == [0.001, 0.025]
+    for r in rows:
+        assert {"lambda", "shell_ratio", "film", "guard", "viscosity", "critical_stokes",
+                "energy_gain_fraction"} <= set(r)
+    assert rows[0]["critical_stokes"] == pytest.approx(rows[1]["critical_stokes"], rel=0.02)
+    assert 3.0 < rows[0]["critical_stokes"] < 8.0
+    (best,) = data["pfc2d_best"]
+    assert best["film"] == "approach" and len(best["critical_stokes"]) == 1
+    assert (out / data["figures"]["pfc2d_critical_stokes"]).stat().st_size > 1000
+    page = (out / "index.html").read_text()
+    assert "the film evaluated as PFC2D did" in page
+    assert "<code>pair_radius = \"sphere\"</code>" in page  # the departures table
+
+
+def test_the_departures_table_of_theory_md_is_the_reports():
+    from pathlib import Path
+
+    from lubdem.reproduce import departures
+
+    theory = Path(__file__).resolve().parents[1] / "docs" / "theory.md"
+    assert departures.markdown() in theory.read_text(), (
+        "docs/theory.md's departures table differs from lubdem.reproduce.departures")

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from lubdem.config import Config, film_names, material_properties
+from lubdem.config import Config, material_properties
+from lubdem.contact import registry
 from lubdem.contact.lubrication import DEFAULT_SHELL_RATIO
 from lubdem.coupling import GridFluid, StillFluid
 from lubdem.fluid import Boundaries, FluidSolver, FreeSlip, Grid, Inflow, NoSlip, Outflow, Periodic
@@ -73,7 +74,7 @@ def lubrication_shells(cfg: Config) -> dict[str, float]:
     """Shell thickness s [m] per material: as configured; under a lubrication model, a particle
     material without one gets ``DEFAULT_SHELL_RATIO`` times its smallest radius (the range where
     the lubrication form of the film force holds: docs/theory.md); otherwise 0."""
-    lubricated = any(c.model in film_names()
+    lubricated = any(registry.is_wet(c.model)
                      for c in [cfg.contact, *(o.contact for o in cfg.contact_override)])
     radii: dict[str, float] = {}
     for g in cfg.particles:
@@ -93,6 +94,19 @@ def lubrication_shells(cfg: Config) -> dict[str, float]:
     return shells
 
 
+def material_use(cfg: Config) -> dict[str, str]:
+    """Who uses each material: "particles", "walls" or "both" (unused ones left out)."""
+    by_particles = {g.material for g in cfg.particles}
+    by_walls = {w.material for w in cfg.walls}
+    if cfg.domain is not None and cfg.domain.walls:
+        by_walls.add(cfg.domain.wall_material)
+    if cfg.scenario.kind == "drop_test":
+        by_particles.add(cfg.scenario.material)
+        by_walls.add(cfg.scenario.wall_material)
+    return {name: "both" if name in by_walls else "particles" for name in by_particles} | {
+        name: "walls" for name in by_walls - by_particles}
+
+
 def build(cfg: Config) -> tuple[System, RunState]:
     if cfg.scenario.kind == "sediment_transport":
         cfg = sediment.expand(cfg)
@@ -103,7 +117,8 @@ def build(cfg: Config) -> tuple[System, RunState]:
     index = {m.name: i for i, m in enumerate(materials)}
     overrides = {tuple(o.materials): contact_spec(o.contact) for o in cfg.contact_override}
     fluid = Fluid(cfg.fluid.viscosity, cfg.fluid.density) if cfg.fluid else None
-    tables = build_tables(materials, contact_spec(cfg.contact), overrides, fluid)
+    tables = build_tables(materials, contact_spec(cfg.contact), overrides, fluid,
+                          used_by=material_use(cfg))
 
     if cfg.domain is not None:
         d = cfg.domain

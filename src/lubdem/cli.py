@@ -134,7 +134,8 @@ def _reproduce(args) -> int:
     mode = "the paper's run times (--full)" if args.full else "default settings"
     if not args.quiet:
         print(f"reproducing Tomac & Gutierrez (2013) into {args.out}, {mode}: the drop-test "
-              "sweep and the sediment matrix on one Dask cluster, then the report")
+              "sweep and the sediment matrix on one Dask cluster, the St_c study of the "
+              "explicit film (pfc2d), then the report")
     try:
         data = reproduce(args.out, full=args.full, workers=args.workers,
                          scheduler=args.scheduler, progress=not args.quiet)
@@ -152,6 +153,13 @@ def _reproduce(args) -> int:
         print(f"{model}: critical Stokes number {st['measured']:.3g} (closed form "
               f"{st['closed_form']:.3g}; paper {data['paper']['critical_stokes']:g}, "
               f"experiments {data['paper']['experiments_critical_stokes']:g})")
+    best = data["pfc2d_best"]
+    if best:
+        b = best[0]
+        print(f"explicit film (lubrication_pfc2d), closest to the paper's St_c at one dt: "
+              f"film on {b['film']}, guard {'on' if b['guard'] else 'off'}, shell "
+              f"{b['shell_ratio']:g} r: St_c " + " / ".join(f"{v:.3g}" for v in b["critical_stokes"])
+              + " at " + " / ".join(f"{mu * 1e3:g}" for mu in b["viscosities"]) + " cP")
     allp = data["sediment_ke_percent_all"]
     if allp:
         print(f"cumulative kinetic energy, lubrication / Kelvin-Voigt: {allp['mean']:.1f} % "

@@ -169,7 +169,8 @@ class FluidConfig(_Strict):
 # -- contact models: derived from the registry (lubdem.contact.registry) --------------------------
 def _field(param):
     """(type, default) of a declared ``Parameter`` for pydantic."""
-    tp = Annotated[float, Field(**param.bounds(), description=f"{param.doc} [{param.unit}]")]
+    base = Literal[param.choices] if param.choices else param.kind
+    tp = Annotated[base, Field(**param.bounds(), description=f"{param.doc} [{param.unit}]")]
     if param.required:
         return tp, ...
     if param.default is None:
@@ -213,7 +214,7 @@ def _contact_class(solid, film=None):
 def _contact_union(solids, films):
     members = [_contact_class(m) for m in solids]
     for film in films:
-        on = [_contact_class(m, film) for m in solids]
+        on = [_contact_class(m, film) for m in solids if not m.wet]  # (a wet law has its film)
         members.append(Annotated[Union[tuple(on)], Field(discriminator="solid")]
                        if len(on) > 1 else on[0])
     return Annotated[Union[tuple(members)], Field(discriminator="model")]

@@ -77,10 +77,12 @@ class ContactTables:
 
 def build_tables(materials: list[Material], default: ContactSpec,
                  overrides: dict[tuple[str, str], ContactSpec] | None = None,
-                 fluid: Fluid | None = None) -> ContactTables:
+                 fluid: Fluid | None = None,
+                 used_by: dict[str, str] | None = None) -> ContactTables:
     """Tables for all material pairs: ``default`` unless a pair has an override. Each row
-    may use the fluid's properties, the pair's shell gap s_i + s_j and the two materials'
-    parameters (``model.PairContext``)."""
+    may use the fluid's properties, the pair's shell gap s_i + s_j, the two materials'
+    parameters and whether the pair is a particle-wall one (``model.PairContext``; from
+    ``used_by``: material name -> "particles", "walls" or "both")."""
     index = {m.name: i for i, m in enumerate(materials)}
     nt = len(materials)
     specs = [[default] * nt for _ in range(nt)]
@@ -103,7 +105,8 @@ def build_tables(materials: list[Material], default: ContactSpec,
                 viscosity=fluid.viscosity if fluid else None,
                 fluid_density=fluid.density if fluid else None,
                 shell_gap=mi.lubrication_shell + mj.lubrication_shell,
-                materials=(mi.properties, mj.properties), material_names=(mi.name, mj.name))
+                materials=(mi.properties, mj.properties), material_names=(mi.name, mj.name),
+                wall=_wall_pair((used_by or {}).get(mi.name), (used_by or {}).get(mj.name)))
             solid = res.contact.solid
             row = solid.make_row(context, res.solid_values)
             tables.model[i, j] = registry.model_id(solid)
@@ -116,6 +119,13 @@ def build_tables(materials: list[Material], default: ContactSpec,
                 tables.gap_range[i, j] = max(tables.gap_range[i, j], frow[lubrication.SHELL_GAP])
             tables.contacts[i][j] = res.contact
     return tables
+
+
+def _wall_pair(use_i: str | None, use_j: str | None) -> bool | None:
+    """``PairContext.wall`` from the two materials' use."""
+    if "walls" in (use_i, use_j):
+        return True
+    return False if use_i == use_j == "particles" else None
 
 
 def collision_time(tables: ContactTables, ti: int, tj: int, m_eff: float, r_eff: float) -> float:

@@ -111,7 +111,7 @@ def restitution_figures(table: dict[str, list], out_dir: str | Path) -> list[Pat
         e = np.array([r["e"] for r in mine])
         ax.plot(st, e, marker, ls="none", ms=4, color=color, alpha=0.8, label=model)
         e_d, width = mine[0]["dry_restitution"], mine[0]["film_log_width"]
-        if width > 0:
+        if width:  # (None: a wet solid model, no closed form)
             ax.plot(grid, theory.closed_form_restitution(grid, e_d, width), "-", color=color,
                     lw=1, label=f"closed form, St_c = {theory.critical_stokes(e_d, width):.1f}")
     r0 = rows[0]
@@ -132,3 +132,49 @@ def restitution_figures(table: dict[str, list], out_dir: str | Path) -> list[Pat
     fig.savefig(stokes_png)
     plt.close(fig)
     return [speed_png, stokes_png]
+
+
+def pfc2d_figure(rows: list[dict], out_png: str | Path, target: float = 4.0,
+                 band: float = 1.25) -> Path:
+    """St_c of ``lubrication_pfc2d`` against Lambda (``lubdem.reproduce.pfc2d`` rows): one
+    panel per shell ratio, a line per film option and guard, a marker per viscosity; the
+    paper's St_c = ``target`` with the band target / band .. target * band shaded."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    shells = sorted({r["shell_ratio"] for r in rows}, reverse=True)
+    fig, axes = plt.subplots(1, len(shells), figsize=(5.2 * len(shells), 4.2), dpi=120,
+                             squeeze=False, sharey=True)
+    styles = {("both", False): "C0", ("both", True): "C1", ("approach", False): "C2",
+              ("approach", True): "C3"}
+    markers = dict(zip(sorted({r["viscosity"] for r in rows}), "os^vD"))
+    for ax, shell in zip(axes[0], shells):
+        ax.axhspan(target / band, target * band, color="0.9")
+        ax.axhline(target, color="k", ls=":", lw=1, label=f"paper, St_c ~ {target:g}")
+        for (film, guard), color in styles.items():
+            mine = sorted((r for r in rows if r["shell_ratio"] == shell and r["film"] == film
+                           and r["guard"] == guard and np.isfinite(r["critical_stokes"])),
+                          key=lambda r: r["lambda"])
+            if not mine:
+                continue
+            ax.plot([r["lambda"] for r in mine], [r["critical_stokes"] for r in mine], "-",
+                    color=color, lw=0.8, alpha=0.6,
+                    label=f"film on {film}, guard {'on' if guard else 'off'}")
+            for r in mine:
+                ax.plot(r["lambda"], r["critical_stokes"], markers[r["viscosity"]], ms=4,
+                        color=color, mfc="none")
+        for mu, m in markers.items():
+            ax.plot([], [], m, color="k", mfc="none", ms=4, label=f"{mu * 1e3:g} cP")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("Lambda = (c/m) dt / h_0 [-]")
+        ax.set_title(f"shell s = {shell:g} r")
+        ax.grid(alpha=0.3, which="both")
+    axes[0][0].set_ylabel("critical Stokes number St_c [-]")
+    axes[0][-1].legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(out_png)
+    plt.close(fig)
+    return Path(out_png)

@@ -97,14 +97,15 @@ def collision(model, *, film: str | None = None, dim: int = 3, oblique: bool = T
     from lubdem.materials import collision_time
 
     spec = example_spec(model, film)
-    shell = 0.1 * _R if film else 0.0
-    fluid = _FLUID if film else None
+    wet = bool(film) or model.wet
+    shell = 0.1 * _R if wet else 0.0
+    fluid = _FLUID if wet else None
     tables = build_tables([Material("grain", 2650.0, shell, dict(model.example_material))],
                           spec, fluid=fluid)
     mass = 4.0 / 3.0 * np.pi * _R**3 * 2650.0
     dt = collision_time(tables, 0, 0, mass / 2, _R / 2) / steps_per_collision
     x = np.zeros((2, dim))
-    x[1, 0] = 2 * _R + (0.3 * _R if film else 0.01 * _R)
+    x[1, 0] = 2 * _R + (0.3 * _R if wet else 0.01 * _R)
     v = np.zeros((2, dim))
     v[0, 0], v[1, 0] = 0.1, -0.1
     omega = np.zeros((2, 3))
@@ -130,13 +131,19 @@ def _run_collision(sim, max_steps=200_000):
     raise AssertionError(f"collision not over within {max_steps} steps")
 
 
-def check_no_force_beyond_range(model, n: int = 2000, seed: int = 0) -> None:
-    """The law gives no force, energy or history at gaps from its range to 1 mm beyond."""
+def example_context(model):
+    """The ``PairContext`` of two grains of the checks (in water with a wet model)."""
     from lubdem.contact.model import PairContext
 
+    wet = dict(viscosity=_FLUID.viscosity, fluid_density=_FLUID.density,
+               shell_gap=0.2 * _R) if model.wet else {}
+    return PairContext(materials=(model.example_material,) * 2, wall=False, **wet)
+
+
+def check_no_force_beyond_range(model, n: int = 2000, seed: int = 0) -> None:
+    """The law gives no force, energy or history at gaps from its range to 1 mm beyond."""
     rng = np.random.default_rng(seed)
-    row = model.make_row(PairContext(materials=(model.example_material,) * 2),
-                         model.example)
+    row = model.make_row(example_context(model), model.example)
     h0 = model.interaction_range(row)
     p = tuple(float(a) for a in row)
     for _ in range(n):
@@ -158,9 +165,7 @@ def check_fast_path(model, n: int = 20000, seed: int = 7) -> int:
     Returns the number of states it held for (0 without a common path)."""
     if model.common is None:
         return 0
-    from lubdem.contact.model import PairContext
-
-    row = model.make_row(PairContext(materials=(model.example_material,) * 2), model.example)
+    row = model.make_row(example_context(model), model.example)
     rng = np.random.default_rng(seed)
     nrm = rng.normal(size=(n, 3))
     nrm /= np.linalg.norm(nrm, axis=1)[:, None]
@@ -316,8 +321,8 @@ def check_drop_test(model, directory, film: str | None = "lubrication_rough",
 
     data = drop_test_config(model, film, 50.0)
     s = run_config(parse_config(data), directory)
-    if s["dry_restitution"] is None:
-        return s
+    if s["dry_restitution"] is None or s["film_log_width"] is None:
+        return s  # no closed form to compare with
     if film and stokes is None:  # well above the critical St, where the closed form holds
         data = drop_test_config(model, film, 5.0 * s["critical_stokes_theory"])
         s = run_config(parse_config(data), directory)
@@ -338,7 +343,8 @@ def check_model(model, directory, plugins=()) -> None:
     for dim in (2, 3):
         check_newton_third_law(model, dim)
     check_energy_closes(model)
-    check_energy_closes(model, film="lubrication_rough")
     check_nojit(model, directory, plugins)
     check_drop_test(model, Path(directory) / "dry", film=None)
-    check_drop_test(model, Path(directory) / "wet")
+    if not model.wet:  # (a wet model takes no film on it)
+        check_energy_closes(model, film="lubrication_rough")
+        check_drop_test(model, Path(directory) / "wet")

@@ -84,7 +84,8 @@ def critical_stokes_by_model(rows: list[dict]) -> dict[str, dict]:
         e = [r["e"] for r in mine]
         out[model] = {
             "measured": critical_stokes_from_points([r["stokes_number"] for r in mine], e),
-            "closed_form": float(mine[0]["critical_stokes_theory"]),
+            "closed_form": (math.nan if mine[0]["critical_stokes_theory"] is None
+                            else float(mine[0]["critical_stokes_theory"])),
             "rebounds": "all" if all(v > 0 for v in e) else
                         ("none" if not any(v > 0 for v in e) else "some"),
         }

@@ -46,7 +46,9 @@ _REQUIRED = object()
 class Parameter:
     """One config key of a model (in ``[contact]``, or in ``[[materials]]`` for a material
     parameter): a float with its unit, its meaning, its default and its allowed range.
-    ``default=None`` makes it optional without a value; no default makes it required."""
+    ``default=None`` makes it optional without a value; no default makes it required.
+    ``choices`` makes it a string from that set instead, and a ``bool`` default a switch
+    (``build_row`` then receives the string or the bool and puts a number in the row)."""
 
     name: str
     unit: str  # SI unit, "-" for a ratio
@@ -56,6 +58,14 @@ class Parameter:
     ge: float | None = None
     lt: float | None = None
     le: float | None = None
+    choices: tuple[str, ...] | None = None
+
+    @property
+    def kind(self) -> type:
+        """The config value's type: str (``choices``), bool (a bool default) or float."""
+        if self.choices:
+            return str
+        return bool if isinstance(self.default, bool) else float
 
     @property
     def required(self) -> bool:
@@ -65,6 +75,10 @@ class Parameter:
         return {k: getattr(self, k) for k in ("gt", "ge", "lt", "le") if getattr(self, k) is not None}
 
     def describe_range(self) -> str:
+        if self.choices:
+            return " or ".join(f'"{c}"' for c in self.choices)
+        if self.kind is bool:
+            return "true or false"
         words = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
         return ", ".join(f"{words[k]} {v:g}" for k, v in self.bounds().items())
 
@@ -80,6 +94,9 @@ class PairContext:
     shell_gap: float = 0.0  # sum of the two surfaces' lubrication shells [m]
     materials: tuple[dict, dict] = ({}, {})
     material_names: tuple[str, str] = ("", "")
+    #: True: a particle-wall type pair (one material is used only by walls); False: used by
+    #: particles only; None: unknown, or a material used by walls and particles alike
+    wall: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -101,8 +118,10 @@ class ContactModel:
     each ``[[materials]]`` table of a pair under this model must give), ``check(values)``
     (cross-key checks of the config values, raising ``ValueError``), ``restitution(row)``
     (the restitution of an isolated collision, for the drop test's theory), ``friction_key``
-    (the parameter a film model calls ``wet_friction``), ``doc``, and ``example`` /
-    ``example_material`` (values for a typical collision, which the generic tests use).
+    (the parameter a film model calls ``wet_friction``), ``wet`` (the law is itself a
+    lubricated contact: it needs the ``[fluid]`` section and the lubrication shells, and takes
+    no film on it), ``doc``, and ``example`` / ``example_material`` (values for a typical
+    collision, which the generic tests use).
     """
 
     name: str
@@ -118,6 +137,7 @@ class ContactModel:
     check: Callable[[dict], None] | None = None
     restitution: Callable[[np.ndarray], float] | None = None
     friction_key: str | None = "friction"
+    wet: bool = False
     doc: str = ""
     #: config values (and material values) for a typical collision: the generic tests
     #: (``lubdem.testing.check_model``) and the docs run the model with them
@@ -176,8 +196,11 @@ class Contact:
     def dry_restitution(self, row: np.ndarray) -> float | None:
         return self.solid.restitution(row) if self.solid.restitution else None
 
-    def log_width(self, shell_gap: float, floor_gap: float) -> float:
+    def log_width(self, shell_gap: float, floor_gap: float) -> float | None:
         """L of the film (0 without one): one pass through the film takes L / St of the
-        speed (``analysis.restitution``)."""
-        return self.film.log_width(shell_gap, floor_gap) if self.film else 0.0
+        speed (``analysis.restitution``). None for a wet solid model (``ContactModel.wet``),
+        whose film has no such closed form."""
+        if self.film:
+            return self.film.log_width(shell_gap, floor_gap)
+        return None if self.solid.wet else 0.0
 

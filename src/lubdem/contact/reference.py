@@ -10,7 +10,11 @@ from lubdem.contact.model import Parameter
 def _default(p: Parameter) -> str:
     if p.required:
         return "required"
-    return "-" if p.default is None else f"{p.default:g}"
+    if p.default is None:
+        return "-"
+    if p.kind is float:
+        return f"{p.default:g}"
+    return f'"{p.default}"' if p.kind is str else str(p.default).lower()
 
 
 def _table(params) -> list[str]:

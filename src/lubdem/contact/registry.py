@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from importlib.metadata import entry_points
 from pathlib import Path
 
-from lubdem.contact import hertz_mindlin, kelvin_voigt, lubrication
+from lubdem.contact import hertz_mindlin, kelvin_voigt, lubrication, lubrication_pfc2d
 from lubdem.contact.model import Contact, ContactModel, Film, PairContext
 
 __all__ = ["ContactModel", "PairContext", "register", "get", "models", "names", "films",
@@ -76,6 +76,12 @@ def model_id(model: ContactModel) -> int:
     return models().index(model)
 
 
+def is_wet(name: str) -> bool:
+    """Whether ``model = name`` is a lubricated contact: a film, or a solid model that is wet
+    itself (``ContactModel.wet``)."""
+    return name in _FILMS or get(name).wet
+
+
 def get(name: str) -> ContactModel:
     """The solid model called ``name``."""
     _discover()
@@ -114,6 +120,9 @@ def resolve(name: str, params: dict) -> Resolved:
         return Resolved(Contact(get(name)), dict(params), None)
     values = dict(params)
     solid = get(values.pop("solid", DEFAULT_SOLID))
+    if solid.wet:
+        raise ValueError(f"contact model '{solid.name}' is itself a lubricated contact: "
+                         f"give it as model = '{solid.name}', without a film on it")
     floor = values.pop(film.floor.name, film.floor.default)
     if "wet_friction" in values and solid.friction_key:
         values[solid.friction_key] = values.pop("wet_friction")
@@ -152,3 +161,4 @@ def load_plugins(plugins: list[str], base_dir: str | Path | None = None) -> None
 
 register(kelvin_voigt.MODEL)
 register(hertz_mindlin.MODEL)
+register(lubrication_pfc2d.MODEL)

@@ -1,9 +1,12 @@
 """``lubdem reproduce``: the paper's two studies in one command, and a report.
 
 Runs the drop-test sweep (``drop_sweep.toml``: Sec. 3, Figs. 4-5) and the sediment matrix
-(``sediment_matrix.toml``: Sec. 4, Figs. 7-17) on one Dask cluster, then writes
+(``sediment_matrix.toml``: Sec. 4, Figs. 7-17) on one Dask cluster, then the study of what
+the paper's St_c needs (``pfc2d.py``: the explicit film against Lambda) in this process, and
+writes
 
     DIR/drop_sweep/, DIR/sediment/   the two sweep directories (results.csv, points/)
+    DIR/pfc2d/critical_stokes.jsonl  the St_c study, one row per point
     DIR/figures/*.png, *.gif         every figure and the animation
     DIR/results.json                 the headline numbers (``report.headline``)
     DIR/sediment_cases.csv           the results table: one row per sediment case
@@ -77,10 +80,12 @@ def studies(*, full: bool = False, durations=None, sediment_vary: dict | None = 
 
 
 def reproduce(out: str | Path, *, full: bool = False, workers: int | None = None,
-              scheduler=None, progress: bool = True, **overrides) -> dict:
-    """Run both studies into ``out`` and write the report; returns the headline numbers
-    (results.json). ``overrides`` go to ``studies``."""
-    from lubdem.reproduce.report import write_report
+              scheduler=None, progress: bool = True, pfc2d_points=None, **overrides) -> dict:
+    """Run the studies into ``out`` and write the report; returns the headline numbers
+    (results.json). ``pfc2d_points`` replaces the St_c study's points (``pfc2d.points()``);
+    ``overrides`` go to ``studies``."""
+    from lubdem.reproduce import pfc2d
+    from lubdem.reproduce.report import PFC2D_DIR, write_report
 
     out = Path(out)
     t0 = time.perf_counter()
@@ -94,5 +99,7 @@ def reproduce(out: str | Path, *, full: bool = False, workers: int | None = None
     run_sweeps([(sed_sweep, sed_points, out / "sediment"),
                 (drop_sweep, drop_points, out / "drop_sweep")],
                scheduler=scheduler, workers=workers, progress=progress)
+    pfc2d.run_study(out / PFC2D_DIR, pfc2d_points if pfc2d_points is not None
+                    else pfc2d.points(full=full), progress=progress)
     return write_report(out, mode="full" if full else "default",
                         run_time=time.perf_counter() - t0, progress=progress)

@@ -10,8 +10,10 @@ from pathlib import Path
 
 from lubdem import __version__
 from lubdem.analysis import sediment
-from lubdem.analysis.restitution import EXPERIMENT_CRITICAL_STOKES, critical_stokes_by_model
-from lubdem.plotting import drop_test_rows, restitution_figures
+from lubdem.analysis.restitution import (EXPERIMENT_CRITICAL_STOKES, critical_stokes,
+                                        critical_stokes_by_model)
+from lubdem.plotting import drop_test_rows, pfc2d_figure, restitution_figures
+from lubdem.reproduce import departures, pfc2d
 from lubdem.runner import write_json_atomic
 from lubdem.sweep.results import read_results
 
@@ -20,6 +22,8 @@ PAPER = {
     "critical_stokes": 4.0,  # Fig. 5: PFC2D lubrication model, no rebound below St ~ 4
     "ke_reduction_percent": (15.0, 25.0),  # Sec. 4 and Fig. 17: lubrication vs Kelvin-Voigt
 }
+#: The pfc2d study's directory in the reproduction's.
+PFC2D_DIR = "pfc2d"
 #: The case the detailed figures show (the paper's Figs. 11-13 and 16): the most grains in
 #: the most viscous fluid at the fastest inflow among the finished cases.
 FOCUS_KEYS = ("scenario.count", "fluid.viscosity", "scenario.inflow_velocity")
@@ -111,7 +115,8 @@ def sediment_figures(sed_dir: Path, fig_dir: Path, pairs: list[dict],
     return figs
 
 
-def headline(drop_table, sed_table, mode: str, run_time: float) -> tuple[dict, list, list]:
+def headline(drop_table, sed_table, mode: str, run_time: float,
+             pfc2d_rows: list[dict] | None = None) -> tuple[dict, list, list]:
     """results.json's content, the sediment pairs and the sediment case rows."""
     drop = critical_stokes_by_model(drop_test_rows(drop_table)) if drop_table else {}
     rows = sediment.table_rows(sed_table) if sed_table else []
@@ -125,6 +130,10 @@ def headline(drop_table, sed_table, mode: str, run_time: float) -> tuple[dict, l
         "critical_stokes": {m: v for m, v in drop.items() if m != "kelvin_voigt"},
         "sediment_cases": case_rows,
         "sediment_ke_percent_all": sediment.spread(all_pct) if all_pct else None,
+        "pfc2d_critical_stokes": pfc2d_rows or [],
+        "pfc2d_best": pfc2d.best_by_option(pfc2d_rows, PAPER["critical_stokes"]) if pfc2d_rows
+                      else [],
+        "pfc2d_viscosity_spread": pfc2d.viscosity_spread(pfc2d_rows or []),
         "paper": {"critical_stokes": PAPER["critical_stokes"],
                   "ke_reduction_percent": list(PAPER["ke_reduction_percent"]),
                   "experiments_critical_stokes": EXPERIMENT_CRITICAL_STOKES},
@@ -142,12 +151,17 @@ def write_report(out: str | Path, *, mode: str = "default", run_time: float = ma
     for name in ("drop_sweep", "sediment"):
         path = out / name / "results.csv"
         tables[name] = read_results(path) if path.is_file() else None
+    pfc2d_rows = pfc2d.read_rows(out / PFC2D_DIR)
     data, pairs, case_rows = headline(tables["drop_sweep"], tables["sediment"], mode,
-                                      run_time)
+                                      run_time, pfc2d_rows)
     figs: dict[str, Path] = {}
     if tables["drop_sweep"] and drop_test_rows(tables["drop_sweep"]):
         speed, stokes = restitution_figures(tables["drop_sweep"], fig_dir)
         figs.update(restitution_vs_speed=speed, restitution_vs_stokes=stokes)
+    if pfc2d_rows:
+        figs["pfc2d_critical_stokes"] = pfc2d_figure(
+            pfc2d_rows, fig_dir / "pfc2d_critical_stokes.png", PAPER["critical_stokes"],
+            pfc2d.MATCH_FACTOR)
     if pairs:
         figs.update(sediment_figures(out / "sediment", fig_dir, pairs, case_rows, progress))
     data["figures"] = {k: str(v.relative_to(out)) for k, v in figs.items()}
@@ -212,6 +226,7 @@ def render_html(data: dict) -> str:
         f"<figcaption>{html.escape(CAPTIONS.get(k, k))}</figcaption></figure>"
         for k, p in data["figures"].items())
     notes = "".join(f"<li>{n}</li>" for n in notes_for(data))
+    pfc_html = pfc2d_section(data)
     return f"""<!doctype html>
 <html><head><meta charset="utf-8"><title>lubdem reproduction of Tomac &amp; Gutierrez 2013
 </title><style>
@@ -233,9 +248,65 @@ published.</p>
 <table><tr><th>grains</th><th>mu [Pa s]</th><th>inflow [m/s]</th><th>KE lub/KV [%] mean</th>
 <th>std</th><th>min-max</th><th>seeds</th><th>suspended clumps x time, KV [s]</th>
 <th>same, lubrication [s]</th><th>largest budget residual [%]</th></tr>{case_html}</table>
+{pfc_html}
+<h2>Departures from the paper's text</h2>
+<p>Where lubdem's default differs from the paper's text, or the text leaves the choice open, and
+the switch that restores the paper's (docs/theory.md holds the same table).</p>
+{departures.html_table()}
 <h2>Notes on the differences</h2><ul>{notes}</ul>
 <h2>Figures</h2>{figs}
 </body></html>
+"""
+
+
+def pfc2d_section(data: dict) -> str:
+    """The St_c study of ``lubrication_pfc2d``: per option its best dt, and the verdict."""
+    best = data.get("pfc2d_best") or []
+    if not best:
+        return ""
+    target = data["paper"]["critical_stokes"]
+    rows = "".join(
+        f"<tr><td>{b['shell_ratio']:g}</td><td>{html.escape(b['film'])}</td>"
+        f"<td>{'on' if b['guard'] else 'off'}</td><td>{b['lambda_1cp']:.3g}</td>"
+        f"<td>{b['dt']:.3g}</td><td>{' / '.join(_num(v) for v in b['critical_stokes'])}</td>"
+        f"<td>{_num(b['worst_ratio'])}</td><td>{'yes' if b['matches'] else 'no'}</td></tr>"
+        for b in best)
+    rows_all = data["pfc2d_critical_stokes"]
+    gain = max((r["energy_gain_fraction"] for r in rows_all if not r["guard"]
+                and math.isfinite(r["energy_gain_fraction"])), default=math.nan)
+    touchless = max((r["rebound_without_contact_fraction"] for r in rows_all if not r["guard"]
+                     and math.isfinite(r["rebound_without_contact_fraction"])), default=math.nan)
+    matching = [b for b in best if b["matches"]]
+    visc = " / ".join(f"{mu * 1e3:g}" for mu in best[0]["viscosities"])
+    verdict = (f"{len(matching)} of the {len(best)} combinations give St_c within a factor "
+               f"{pfc2d.MATCH_FACTOR:g} of {target:g} at all of {visc} cP with one time step"
+               + (": " + "; ".join(f"shell {b['shell_ratio']:g} r, film on {b['film']}, "
+                                   f"guard {'on' if b['guard'] else 'off'}, dt {b['dt']:.3g} s"
+                                   for b in matching) if matching else "") + ".")
+    spread = data.get("pfc2d_viscosity_spread")
+    spread_text = (f"At one Lambda, St_c moves with the viscosity (and dt the other way) by "
+                   f"{100 * spread['median']:.2g} % in the median of {spread['groups']} "
+                   f"groups, {100 * spread['max']:.2g} % at most: it depends on Lambda "
+                   "alone." if spread else "")
+    caption = ", ".join(
+        f"1/{k}: {critical_stokes(pfc2d.DRY_RESTITUTION, math.log(k)):.1f}" for k in (5, 10, 20))
+    return f"""<h2>What the paper's St_c needs: the film evaluated as PFC2D did</h2>
+<p><code>lubrication_pfc2d</code> evaluates the paper's Eq. 20 explicitly each step from the gap
+and the half-step speed, with no cut-off (docs/theory.md). Its St_c (the smallest St from which
+at least half of {pfc2d.PHASES} start phases rebound, e_d = {pfc2d.DRY_RESTITUTION:g}, no gravity)
+is measured against Lambda = (c/m) dt / h_0. {spread_text} At one dt the viscosities {visc} cP are
+Lambdas 5 and 25 times apart, so the paper's one value for all of them needs St_c ~ {target:g}
+over that range of Lambda. Per combination, the dt whose viscosities come closest (worst factor
+from {target:g}):</p>
+<table><tr><th>shell s/r</th><th>film on</th><th>guard</th><th>Lambda at 1 cP</th><th>dt [s]</th>
+<th>St_c at {visc} cP</th><th>worst factor</th><th>within {pfc2d.MATCH_FACTOR:g}</th></tr>{rows}
+</table>
+<p><b>{html.escape(verdict)}</b> Without the guard, up to {_num(100 * gain, '.1f')} % of a point's
+drops rebound faster than both e_d and the contact alone at the same step (the explicit film
+throws them back), and up to
+{_num(100 * touchless, '.1f')} % rebound without touching. For comparison, the closed form of
+lubdem's <code>lubrication_paper</code> (an exact film with a cut-off) gives St_c {caption} for
+h_c/h_0 of the ratios Zhang et al.'s curves in the paper's Fig. 5 use.</p>
 """
 
 
@@ -277,13 +348,28 @@ def notes_for(data: dict) -> list[str]:
             f"Critical Stokes number: lubdem finds {vals}; the paper's PFC2D model stopped "
             f"rebounding below St of about {data['paper']['critical_stokes']:g} and the "
             f"experiments near {data['paper']['experiments_critical_stokes']:g}. lubdem "
-            "integrates the film impulse exactly, so an unregularised film never lets the "
-            "sphere touch; St_c is then set by the film's log width ln(h0/h_min) (closed form "
-            "L (1 + e_d)/e_d). The paper's lower value most likely came from its explicit "
-            "step crossing the last gap. In the drop sweep, gravity raises the measured St_c "
-            "above the closed form at low viscosity: a rebound must also climb out of the "
-            "shell against the buoyant weight. The sweep's St spacing makes its bracket "
-            "coarse; examples/critical_stokes.py bisects it.")
+            "integrates the film impulse exactly, so St_c is set by the film's log width "
+            "ln(h0/h_min) (closed form L (1 + e_d)/e_d). In the drop sweep, gravity raises the "
+            "measured St_c above the closed form at low viscosity: a rebound must also climb "
+            "out of the shell against the buoyant weight. The sweep's St spacing makes its "
+            "bracket coarse; examples/critical_stokes.py bisects it.")
+    finite = [r for r in data.get("pfc2d_critical_stokes") or []
+              if math.isfinite(r["critical_stokes"])]
+    if finite:
+        lowest = min(finite, key=lambda r: (r["lambda"], r["film"] != "both", r["guard"]))
+        same = sorted((r for r in finite if (r["film"], r["guard"], r["shell_ratio"]) == (
+            lowest["film"], lowest["guard"], lowest["shell_ratio"])), key=lambda r: r["lambda"])
+        top = same[-1]
+        trend = (f", and {top['critical_stokes']:.3g} at Lambda {top['lambda']:.2g}"
+                 if top["lambda"] > lowest["lambda"] else "")
+        notes.append(
+            f"The paper's St_c and PFC2D's explicit step: evaluated explicitly as PFC2D did "
+            f"(lubrication_pfc2d), the film gives St_c {lowest['critical_stokes']:.3g} at the "
+            f"smallest Lambda run ({lowest['lambda']:.2g}; film on {lowest['film']}, guard "
+            f"{'on' if lowest['guard'] else 'off'}, shell {lowest['shell_ratio']:g} r){trend}. "
+            "The table above says which film options and time step, if any, give the paper's "
+            "value at "
+            "every viscosity at once.")
     allp = data["sediment_ke_percent_all"]
     if allp:
         cases = data["sediment_cases"]

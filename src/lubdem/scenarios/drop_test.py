@@ -6,7 +6,10 @@ velocity, with crossings interpolated linearly between steps:
 - ``impact_velocity``: approach speed where h first falls below h_0 (the shell's outer edge);
 - ``contact_velocity``: speed where h first falls below 0 (real contact), 0 if never;
 - ``rebound_velocity``: speed where h rises back above h_0, 0 if it never does (``stuck``);
-- ``restitution_velocity`` = rebound / impact;
+- ``restitution_velocity`` = rebound / impact; ``gained_energy``: it exceeds the dry
+  restitution e_d (a film can only take energy: an explicit one, ``lubrication_pfc2d``
+  without its guard, may not; at a coarse step the contact's own discretisation can exceed
+  e_d slightly too); ``rebound_without_contact``: a rebound that never touched;
 - ``restitution_height`` = sqrt(h2 / h1) (Eq. 22): h2 the apex of the rebound above the shell
   edge, h1 the drop height (launch mode: impact_velocity^2 / 2g, its free-fall equivalent;
   without gravity h1, ``restitution_height`` and ``stokes_number_free_fall`` are null);
@@ -55,6 +58,8 @@ def place(cfg, materials, index: dict[str, int], walls) -> ParticleState:
     return ParticleState.create(x, sc.radius, mat.density, v=v, type=index[sc.material])
 
 
+#: ``gained_energy``: restitution_velocity above e_d by more than this fraction (rounding aside).
+GAIN_MARGIN = 1e-6
 #: Speed, relative to the impact speed, below which a sphere inside its shell counts as at rest.
 STUCK_SPEED = 1e-6
 
@@ -137,6 +142,7 @@ class DropTestScenario(Checkpointed):
         else:  # launched: the free-fall equivalent height, undefined without gravity
             h1 = impact**2 / (2.0 * self.g) if self.g > 0 else None
         rebound = self.rebound or 0.0
+        e_v = rebound / impact if impact > 0 else 0.0
         if h1 is None:
             e_h = None
         else:
@@ -145,7 +151,10 @@ class DropTestScenario(Checkpointed):
             "impact_velocity": impact,
             "contact_velocity": self.contact or 0.0,
             "rebound_velocity": rebound,
-            "restitution_velocity": rebound / impact if impact > 0 else 0.0,
+            "restitution_velocity": e_v,
+            "gained_energy": bool(self.dry_restitution and e_v > self.dry_restitution
+                                  * (1.0 + GAIN_MARGIN)),
+            "rebound_without_contact": self.rebound is not None and self.contact is None,
             "restitution_height": e_h,
             "stokes_number": st,
             "stokes_number_free_fall": (self._stokes(math.sqrt(2.0 * self.g * h1))
@@ -160,5 +169,6 @@ class DropTestScenario(Checkpointed):
             "dry_restitution": self.dry_restitution,
             "film_log_width": self.log_width,
             "critical_stokes_theory": (critical_stokes(self.dry_restitution, self.log_width)
-                                       if self.dry_restitution else None),
+                                       if self.dry_restitution and self.log_width is not None
+                                       else None),
         }
