@@ -155,7 +155,8 @@ def pfc2d_figure(rows: list[dict], out_png: str | Path, target: float = 4.0,
         ax.axhline(target, color="k", ls=":", lw=1, label=f"paper, St_c ~ {target:g}")
         for (film, guard), color in styles.items():
             mine = sorted((r for r in rows if r["shell_ratio"] == shell and r["film"] == film
-                           and r["guard"] == guard and np.isfinite(r["critical_stokes"])),
+                           and r["guard"] == guard and r["critical_stokes"] is not None
+                           and np.isfinite(r["critical_stokes"])),
                           key=lambda r: r["lambda"])
             if not mine:
                 continue

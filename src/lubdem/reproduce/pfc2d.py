@@ -245,12 +245,13 @@ def _row(point: Point, st_c: float, runs: list[Drops]) -> dict:
     gain = reb & (e > floor * (1 + GAIN_MARGIN))
     return {"lambda": point.lambda_, "shell_ratio": point.shell_ratio, "film": point.film,
            "guard": point.guard, "viscosity": point.viscosity, "pair_radius": point.pair_radius,
-           "dt": point.dt, "critical_stokes": st_c,
+           "dt": point.dt, "critical_stokes": st_c if math.isfinite(st_c) else None,
            "top_stokes": min(point.top_stokes(), float(FIRST_GRID[-1])),
            "bracketed": bool(math.isfinite(st_c)),
-           "energy_gain_fraction": float(gain.mean()) if reb.size else math.nan,
+           "energy_gain_fraction": float(gain.mean()) if reb.size else None,
            "contact_restitution": list(contact_restitution()),
-           "rebound_without_contact_fraction": float((reb & ~touch).mean()) if reb.size else math.nan,
+           "rebound_without_contact_fraction": (float((reb & ~touch).mean()) if reb.size
+                                                else None),
            "drops": int(reb.size), "steps": int(sum(r.steps for r in runs))}
 
 
@@ -325,6 +326,11 @@ def run_study(directory: str | Path, points_: list[Point] | None = None,
     return [have[key(pt)] for pt in points_]
 
 
+def measured(value) -> bool:
+    """Whether a row's value was measured: rows hold None (JSON null) where not."""
+    return value is not None and math.isfinite(value)
+
+
 #: A combination reproduces the paper's St_c when every viscosity's St_c lies within this
 #: factor of it (the paper's "about 4", read off its Fig. 5).
 MATCH_FACTOR = 1.25
@@ -333,7 +339,7 @@ MATCH_FACTOR = 1.25
 def summarise(rows: list[dict], target: float = 4.0) -> list[dict]:
     """Per combination (shell ratio, film, guard) and dt: St_c at each viscosity, and how far
     the worst of them is from ``target`` (``worst_ratio`` = max |ln(St_c / target)| as a
-    factor); sorted best first."""
+    factor; None where a viscosity's St_c is not measured); sorted best first."""
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
         key = (r["shell_ratio"], r["film"], r["guard"], r.get("pair_radius", "reduced"),
@@ -342,13 +348,14 @@ def summarise(rows: list[dict], target: float = 4.0) -> list[dict]:
     out = []
     for (shell, film, guard, pair_radius, _), members in groups.items():
         sts = [m["critical_stokes"] for m in sorted(members, key=lambda m: m["viscosity"])]
-        worst = max((abs(math.log(s / target)) if math.isfinite(s) and s > 0 else math.inf)
+        worst = max((abs(math.log(s / target)) if measured(s) and s > 0 else math.inf)
                     for s in sts)
         out.append({"shell_ratio": shell, "film": film, "guard": guard,
                     "pair_radius": pair_radius, "dt": members[0]["dt"],
                     "viscosities": sorted(m["viscosity"] for m in members),
-                    "critical_stokes": sts, "worst_ratio": math.exp(worst)})
-    return sorted(out, key=lambda r: r["worst_ratio"])
+                    "critical_stokes": sts,
+                    "worst_ratio": math.exp(worst) if math.isfinite(worst) else None})
+    return sorted(out, key=lambda r: math.inf if r["worst_ratio"] is None else r["worst_ratio"])
 
 
 
@@ -361,7 +368,8 @@ def best_by_option(rows: list[dict], target: float = 4.0) -> list[dict]:
         best.setdefault((r["shell_ratio"], r["film"], r["guard"], r["pair_radius"]), r)
     return [{**r, "lambda_1cp": r["dt"] * 6 * math.pi * 1e-3 * RADIUS**2
              / (4 / 3 * math.pi * RADIUS**3 * DENSITY) / (r["shell_ratio"] * RADIUS),
-             "matches": r["worst_ratio"] <= MATCH_FACTOR} for r in best.values()]
+             "matches": measured(r["worst_ratio"]) and r["worst_ratio"] <= MATCH_FACTOR}
+            for r in best.values()]
 
 
 def viscosity_spread(rows: list[dict]) -> dict | None:
@@ -370,7 +378,7 @@ def viscosity_spread(rows: list[dict]) -> dict | None:
     the median and the largest max/min - 1 of their St_c; None without such a group."""
     groups: dict[tuple, list[float]] = {}
     for r in rows:
-        if math.isfinite(r["critical_stokes"]):
+        if measured(r["critical_stokes"]):
             k = (f"{r['lambda']:.6g}", r["shell_ratio"], r["film"], r["guard"],
                  r.get("pair_radius", "reduced"))
             groups.setdefault(k, []).append(r["critical_stokes"])

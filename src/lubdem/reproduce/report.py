@@ -273,9 +273,10 @@ def pfc2d_section(data: dict) -> str:
         for b in best)
     rows_all = data["pfc2d_critical_stokes"]
     gain = max((r["energy_gain_fraction"] for r in rows_all if not r["guard"]
-                and math.isfinite(r["energy_gain_fraction"])), default=math.nan)
+                and pfc2d.measured(r["energy_gain_fraction"])), default=None)
     touchless = max((r["rebound_without_contact_fraction"] for r in rows_all if not r["guard"]
-                     and math.isfinite(r["rebound_without_contact_fraction"])), default=math.nan)
+                     and pfc2d.measured(r["rebound_without_contact_fraction"])),
+                    default=None)
     matching = [b for b in best if b["matches"]]
     visc = " / ".join(f"{mu * 1e3:g}" for mu in best[0]["viscosities"])
     verdict = (f"{len(matching)} of the {len(best)} combinations give St_c within a factor "
@@ -301,10 +302,10 @@ from {target:g}):</p>
 <table><tr><th>shell s/r</th><th>film on</th><th>guard</th><th>Lambda at 1 cP</th><th>dt [s]</th>
 <th>St_c at {visc} cP</th><th>worst factor</th><th>within {pfc2d.MATCH_FACTOR:g}</th></tr>{rows}
 </table>
-<p><b>{html.escape(verdict)}</b> Without the guard, up to {_num(100 * gain, '.1f')} % of a point's
+<p><b>{html.escape(verdict)}</b> Without the guard, up to {_num(gain and 100 * gain, '.1f')} % of a point's
 drops rebound faster than both e_d and the contact alone at the same step (the explicit film
 throws them back), and up to
-{_num(100 * touchless, '.1f')} % rebound without touching. For comparison, the closed form of
+{_num(touchless and 100 * touchless, '.1f')} % rebound without touching. For comparison, the closed form of
 lubdem's <code>lubrication_paper</code> (an exact film with a cut-off) gives St_c {caption} for
 h_c/h_0 of the ratios Zhang et al.'s curves in the paper's Fig. 5 use.</p>
 """
@@ -354,7 +355,7 @@ def notes_for(data: dict) -> list[str]:
             "out of the shell against the buoyant weight. The sweep's St spacing makes its "
             "bracket coarse; examples/critical_stokes.py bisects it.")
     finite = [r for r in data.get("pfc2d_critical_stokes") or []
-              if math.isfinite(r["critical_stokes"])]
+              if pfc2d.measured(r["critical_stokes"])]
     if finite:
         lowest = min(finite, key=lambda r: (r["lambda"], r["film"] != "both", r["guard"]))
         same = sorted((r for r in finite if (r["film"], r["guard"], r["shell_ratio"]) == (
