@@ -26,7 +26,7 @@ import functools
 import json
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -102,6 +102,15 @@ class Drops:
     restitution: np.ndarray  # rebound / launch speed (0 if none)
     resolved: np.ndarray  # bool: rebounded or stuck (the others no longer mattered)
     steps: int
+
+    @staticmethod
+    def merged(runs: list["Drops"]) -> "Drops":
+        """The drops of several simulations as one (steps summed)."""
+        arrays = {f.name: np.concatenate([getattr(r, f.name) for r in runs]) if runs
+                  else np.zeros(0, float if f.name in ("stokes", "phase", "restitution")
+                                else bool)
+                  for f in fields(Drops) if f.name != "steps"}
+        return Drops(**arrays, steps=sum(r.steps for r in runs))
 
 
 def config(point: Point, stokes: np.ndarray, phase: np.ndarray) -> dict:
@@ -215,44 +224,35 @@ def critical_stokes(d: Drops) -> tuple[float, float]:
 
 
 def measure(point: Point) -> dict:
-    """The result row of one point (``results.json`` ``pfc2d_critical_stokes``); St_c NaN
+    """The result row of one point (``results.json`` ``pfc2d_critical_stokes``); St_c null
     (``bracketed`` false) where the grid from FIRST_GRID[0] to ``top_stokes`` does not
     bracket it."""
     grid = FIRST_GRID[FIRST_GRID <= point.top_stokes()]
     if grid.size < 2:
-        return _row(point, math.nan, [])
+        return _row(point, math.nan, Drops.merged([]))
     first = drop(point, grid)
     st_c, below = critical_stokes(first)
-    runs = [first]
-    if not math.isfinite(below):  # every St of the grid rebounds: St_c lies below it
-        return _row(point, math.nan, runs)
-    if math.isfinite(st_c):
-        fine = drop(point, np.geomspace(below, st_c, REFINE + 2)[1:-1])
-        runs.append(fine)
-        st_f, _ = critical_stokes(Drops(*(np.concatenate([getattr(r, k) for r in runs])
-                                          for k in ("stokes", "phase", "rebounded", "touched",
-                                                    "restitution", "resolved")), 0))
-        st_c = st_f
-    return _row(point, st_c, runs)
+    if not (math.isfinite(st_c) and math.isfinite(below)):
+        return _row(point, math.nan, first)  # the largest St fails, or the smallest rebounds
+    both = Drops.merged([first, drop(point, np.geomspace(below, st_c, REFINE + 2)[1:-1])])
+    return _row(point, critical_stokes(both)[0], both)
 
 
-def _row(point: Point, st_c: float, runs: list[Drops]) -> dict:
-    cat = (lambda k: np.concatenate([getattr(r, k) for r in runs])) if runs else (
-        lambda k: np.zeros(0, bool))
-    known = cat("resolved")  # (the drops left unresolved below a failed St: left out)
-    reb, touch, e = cat("rebounded")[known], cat("touched")[known], cat("restitution")[known]
+def _row(point: Point, st_c: float, d: Drops) -> dict:
+    known = d.resolved  # (the drops left unresolved below a failed St: left out)
+    reb, touch, e = d.rebounded[known], d.touched[known], d.restitution[known]
     floor = max(DRY_RESTITUTION, contact_restitution()[1])
     gain = reb & (e > floor * (1 + GAIN_MARGIN))
     return {"lambda": point.lambda_, "shell_ratio": point.shell_ratio, "film": point.film,
-           "guard": point.guard, "viscosity": point.viscosity, "pair_radius": point.pair_radius,
-           "dt": point.dt, "critical_stokes": st_c if math.isfinite(st_c) else None,
-           "top_stokes": min(point.top_stokes(), float(FIRST_GRID[-1])),
-           "bracketed": bool(math.isfinite(st_c)),
-           "energy_gain_fraction": float(gain.mean()) if reb.size else None,
-           "contact_restitution": list(contact_restitution()),
-           "rebound_without_contact_fraction": (float((reb & ~touch).mean()) if reb.size
-                                                else None),
-           "drops": int(reb.size), "steps": int(sum(r.steps for r in runs))}
+            "guard": point.guard, "viscosity": point.viscosity, "pair_radius": point.pair_radius,
+            "dt": point.dt, "critical_stokes": st_c if math.isfinite(st_c) else None,
+            "top_stokes": min(point.top_stokes(), float(FIRST_GRID[-1])),
+            "bracketed": bool(math.isfinite(st_c)),
+            "energy_gain_fraction": float(gain.mean()) if reb.size else None,
+            "contact_restitution": list(contact_restitution()),
+            "rebound_without_contact_fraction": (float((reb & ~touch).mean()) if reb.size
+                                                 else None),
+            "drops": int(reb.size), "steps": d.steps}
 
 
 #: The sweep: Lambda at 1 cP steps by 5, so that 5 and 25 cP at the same dt land on the
