@@ -132,3 +132,17 @@ def test_critical_stokes_of_drops():
     assert pfc2d.critical_stokes(d) == (4.0, 3.0)  # 2 has half, but 3 does not: from 4 on
     d = pfc2d.Drops(st, d.phase, np.zeros(16, bool), rebounded, rebounded * 0.0, d.resolved, 0)
     assert math.isnan(pfc2d.critical_stokes(d)[0])
+
+
+def test_the_papers_pair_radius_tells_wall_pairs_from_grain_pairs_by_material():
+    from lubdem.builder import build
+
+    contact = {"model": "lubrication_pfc2d", "restitution": 0.97, "collision_time": 1e-5,
+               "wet_friction": 0.1, "pair_radius": "sphere"}
+    floor = {"kind": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "name": "floor"}
+    system, _ = build(parse_config({**BASE, "contact": contact,
+                                    "walls": [{**floor, "material": "wall"}]}))
+    rows = system.tables.params[..., pfc.RADIUS_FACTOR]
+    assert rows[0, 0] == 2.0 and rows[0, 1] == rows[1, 0] == 1.0  # grains: 2 R*; wall: R* = r
+    with pytest.raises(ValueError, match="give the walls a material of their own"):
+        build(parse_config({**BASE, "contact": contact, "walls": [{**floor, "material": "sand"}]}))

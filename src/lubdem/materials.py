@@ -122,10 +122,11 @@ def build_tables(materials: list[Material], default: ContactSpec,
 
 
 def _wall_pair(use_i: str | None, use_j: str | None) -> bool | None:
-    """``PairContext.wall`` from the two materials' use."""
+    """``PairContext.wall`` from the two materials' use (None: unused, whose rows no contact
+    reads)."""
     if "walls" in (use_i, use_j):
         return True
-    return False if use_i == use_j == "particles" else None
+    return None if "both" in (use_i, use_j) else False
 
 
 def collision_time(tables: ContactTables, ti: int, tj: int, m_eff: float, r_eff: float) -> float:

@@ -35,7 +35,8 @@ def make_sim(x, v=None, *, radius=1e-3, density=2650.0, spec: ContactSpec | None
     types = [Material("grain", density, shell, props)] + (
         [Material("wall", 0.0, 0.0, props)] if walls.count else [])
     walls.type[:] = len(types) - 1
-    tables = build_tables(types, spec or kv_spec(), fluid=fluid)
+    tables = build_tables(types, spec or kv_spec(), fluid=fluid,
+                          used_by={"grain": "particles", "wall": "walls"})
     skin = skin if skin is not None else 0.3 * float(np.max(p.radius))
     providers = [Gravity(np.asarray(gravity, float))] if gravity is not None else []
     system = System(dim, domain or Domain(dim), walls, tables, dt, skin, threads, providers)

@@ -94,8 +94,8 @@ class PairContext:
     shell_gap: float = 0.0  # sum of the two surfaces' lubrication shells [m]
     materials: tuple[dict, dict] = ({}, {})
     material_names: tuple[str, str] = ("", "")
-    #: True: a particle-wall type pair (one material is used only by walls); False: used by
-    #: particles only; None: unknown, or a material used by walls and particles alike
+    #: True: a particle-wall type pair (one material is used only by walls); False: a pair of
+    #: particle materials; None: unknown, or a material used by walls and particles alike
     wall: bool | None = None
 
 
