@@ -81,6 +81,10 @@ class Point:
     def dt(self) -> float:
         return self.lambda_ * self.shell * self.mass / self.coefficient
 
+    def lambda_at(self, dt: float) -> float:
+        """Lambda of this point's sphere, shell and fluid at the time step dt [s]."""
+        return dt * self.coefficient / (self.shell * self.mass)
+
     def top_stokes(self) -> float:
         """The largest St whose undamped overlap v t_c / pi stays below MAX_OVERLAP r."""
         t_c = STEPS_PER_CONTACT * self.dt
@@ -366,8 +370,8 @@ def best_by_option(rows: list[dict], target: float = 4.0) -> list[dict]:
     best: dict[tuple, dict] = {}
     for r in summarise(rows, target):  # best first
         best.setdefault((r["shell_ratio"], r["film"], r["guard"], r["pair_radius"]), r)
-    return [{**r, "lambda_1cp": r["dt"] * 6 * math.pi * 1e-3 * RADIUS**2
-             / (4 / 3 * math.pi * RADIUS**3 * DENSITY) / (r["shell_ratio"] * RADIUS),
+    return [{**r, "lambda_1cp": Point(0.0, r["shell_ratio"], r["film"], r["guard"],
+                                      VISCOSITIES[0]).lambda_at(r["dt"]),
              "matches": measured(r["worst_ratio"]) and r["worst_ratio"] <= MATCH_FACTOR}
             for r in best.values()]
 
