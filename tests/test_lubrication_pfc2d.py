@@ -146,3 +146,17 @@ def test_the_papers_pair_radius_tells_wall_pairs_from_grain_pairs_by_material():
     assert rows[0, 0] == 2.0 and rows[0, 1] == rows[1, 0] == 1.0  # grains: 2 R*; wall: R* = r
     with pytest.raises(ValueError, match="give the walls a material of their own"):
         build(parse_config({**BASE, "contact": contact, "walls": [{**floor, "material": "sand"}]}))
+
+
+def test_a_point_the_grid_cannot_bracket_is_a_null_row_and_resumes(tmp_path, capsys):
+    """At Lambda = 3.125 (s = 0.1 r) a resolved contact leaves no Stokes grid below the
+    overlap limit: the row says so with nulls, the progress line too, and a rerun reuses it."""
+    point = pfc2d.Point(3.125, 0.1, "both", False, 0.025)
+    assert point.top_stokes() < pfc2d.FIRST_GRID[1]
+    (row,) = pfc2d.run_study(tmp_path, [point], progress=True)
+    assert row["critical_stokes"] is None and row["bracketed"] is False
+    assert row["energy_gain_fraction"] is None and row["drops"] == 0
+    assert "St_c not bracketed" in capsys.readouterr().out
+    assert pfc2d.run_study(tmp_path, [point], progress=True) == [row]
+    assert capsys.readouterr().out == ""  # nothing left to measure
+    assert pfc2d.key(point) == pfc2d.row_key(row)

@@ -158,7 +158,8 @@ def _reproduce(args) -> int:
         b = best[0]
         print(f"explicit film (lubrication_pfc2d), closest to the paper's St_c at one dt: "
               f"film on {b['film']}, guard {'on' if b['guard'] else 'off'}, shell "
-              f"{b['shell_ratio']:g} r: St_c " + " / ".join(f"{v:.3g}" for v in b["critical_stokes"])
+              f"{b['shell_ratio']:g} r: St_c "
+              + " / ".join("n/a" if v is None else f"{v:.3g}" for v in b["critical_stokes"])
               + " at " + " / ".join(f"{mu * 1e3:g}" for mu in b["viscosities"]) + " cP")
     allp = data["sediment_ke_percent_all"]
     if allp:

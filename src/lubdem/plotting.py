@@ -144,6 +144,8 @@ def pfc2d_figure(rows: list[dict], out_png: str | Path, target: float = 4.0,
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from lubdem.reproduce.pfc2d import measured
+
     shells = sorted({r["shell_ratio"] for r in rows}, reverse=True)
     fig, axes = plt.subplots(1, len(shells), figsize=(5.2 * len(shells), 4.2), dpi=120,
                              squeeze=False, sharey=True)
@@ -155,8 +157,7 @@ def pfc2d_figure(rows: list[dict], out_png: str | Path, target: float = 4.0,
         ax.axhline(target, color="k", ls=":", lw=1, label=f"paper, St_c ~ {target:g}")
         for (film, guard), color in styles.items():
             mine = sorted((r for r in rows if r["shell_ratio"] == shell and r["film"] == film
-                           and r["guard"] == guard and r["critical_stokes"] is not None
-                           and np.isfinite(r["critical_stokes"])),
+                           and r["guard"] == guard and measured(r["critical_stokes"])),
                           key=lambda r: r["lambda"])
             if not mine:
                 continue

@@ -247,9 +247,7 @@ def _row(point: Point, st_c: float, d: Drops) -> dict:
     reb, touch, e = d.rebounded[known], d.touched[known], d.restitution[known]
     floor = max(DRY_RESTITUTION, contact_restitution()[1])
     gain = reb & (e > floor * (1 + GAIN_MARGIN))
-    return {"lambda": point.lambda_, "shell_ratio": point.shell_ratio, "film": point.film,
-            "guard": point.guard, "viscosity": point.viscosity, "pair_radius": point.pair_radius,
-            "dt": point.dt, "critical_stokes": st_c if math.isfinite(st_c) else None,
+    return {**identity(point), "dt": point.dt, "critical_stokes": st_c if math.isfinite(st_c) else None,
             "top_stokes": min(point.top_stokes(), float(FIRST_GRID[-1])),
             "bracketed": bool(math.isfinite(st_c)),
             "energy_gain_fraction": float(gain.mean()) if reb.size else None,
@@ -289,14 +287,20 @@ def points(*, full: bool = False) -> list[Point]:
 ROWS_FILE = "critical_stokes.jsonl"
 
 
-def key(point: Point) -> tuple:
-    return (round(point.lambda_, 12), point.shell_ratio, point.film, point.guard,
-            point.viscosity, point.pair_radius)
+def identity(point: Point) -> dict:
+    """The keys of a row that name its point (the row's first keys)."""
+    return {"lambda": point.lambda_, "shell_ratio": point.shell_ratio, "film": point.film,
+            "guard": point.guard, "viscosity": point.viscosity, "pair_radius": point.pair_radius}
 
 
 def row_key(row: dict) -> tuple:
+    """What a rerun matches a finished row by (Lambda rounded: it is computed)."""
     return (round(row["lambda"], 12), row["shell_ratio"], row["film"], row["guard"],
             row["viscosity"], row["pair_radius"])
+
+
+def key(point: Point) -> tuple:
+    return row_key(identity(point))
 
 
 def read_rows(directory: str | Path) -> list[dict]:
@@ -326,13 +330,18 @@ def run_study(directory: str | Path, points_: list[Point] | None = None,
         if progress:
             print(f"pfc2d St_c: {k + 1}/{len(todo)} points, Lambda {pt.lambda_:.3g}, "
                   f"s/r {pt.shell_ratio:g}, film {pt.film}, guard {pt.guard}: St_c "
-                  f"{row['critical_stokes']:.3g} ({time.perf_counter() - t0:.0f} s)", flush=True)
+                  f"{_text(row['critical_stokes'])} ({time.perf_counter() - t0:.0f} s)",
+                  flush=True)
     return [have[key(pt)] for pt in points_]
 
 
 def measured(value) -> bool:
     """Whether a row's value was measured: rows hold None (JSON null) where not."""
     return value is not None and math.isfinite(value)
+
+
+def _text(value) -> str:
+    return f"{value:.3g}" if measured(value) else "not bracketed"
 
 
 #: A combination reproduces the paper's St_c when every viscosity's St_c lies within this
@@ -346,7 +355,7 @@ def summarise(rows: list[dict], target: float = 4.0) -> list[dict]:
     factor; None where a viscosity's St_c is not measured); sorted best first."""
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
-        key = (r["shell_ratio"], r["film"], r["guard"], r.get("pair_radius", "reduced"),
+        key = (r["shell_ratio"], r["film"], r["guard"], r["pair_radius"],
                round(math.log(r["dt"]), 6))
         groups.setdefault(key, []).append(r)
     out = []
@@ -360,8 +369,6 @@ def summarise(rows: list[dict], target: float = 4.0) -> list[dict]:
                     "critical_stokes": sts,
                     "worst_ratio": math.exp(worst) if math.isfinite(worst) else None})
     return sorted(out, key=lambda r: math.inf if r["worst_ratio"] is None else r["worst_ratio"])
-
-
 
 
 def best_by_option(rows: list[dict], target: float = 4.0) -> list[dict]:
@@ -384,7 +391,7 @@ def viscosity_spread(rows: list[dict]) -> dict | None:
     for r in rows:
         if measured(r["critical_stokes"]):
             k = (f"{r['lambda']:.6g}", r["shell_ratio"], r["film"], r["guard"],
-                 r.get("pair_radius", "reduced"))
+                 r["pair_radius"])
             groups.setdefault(k, []).append(r["critical_stokes"])
     spreads = [max(v) / min(v) - 1.0 for v in groups.values() if len(v) > 1]
     if not spreads:

@@ -287,8 +287,9 @@ def pfc2d_section(data: dict) -> str:
     spread = data.get("pfc2d_viscosity_spread")
     spread_text = (f"At one Lambda, St_c moves with the viscosity (and dt the other way) by "
                    f"{100 * spread['median']:.2g} % in the median of {spread['groups']} "
-                   f"groups, {100 * spread['max']:.2g} % at most: it depends on Lambda "
-                   "alone." if spread else "")
+                   f"groups, {100 * spread['max']:.2g} % at most"
+                   + (": it depends on Lambda alone." if spread["median"] < 0.02 else ".")
+                   if spread else "")
     caption = ", ".join(
         f"1/{k}: {critical_stokes(pfc2d.DRY_RESTITUTION, math.log(k)):.1f}" for k in (5, 10, 20))
     return f"""<h2>What the paper's St_c needs: the film evaluated as PFC2D did</h2>
