@@ -3,6 +3,7 @@
 pipeline (Dask, analysis, figures, results.json, index.html). The assertions are physics,
 with margins from the measured values quoted in each."""
 
+import html
 import json
 
 import numpy as np
@@ -21,7 +22,10 @@ def reduced(tmp_path_factory):
                        "scenario.inflow_velocity": [0.3], "run.seed": [1]},
         # 10 cP, impact at about 0.3 and 0.7 m/s: St about 7 and 17 for the 0.4 mm grain.
         drop_vary={"fluid.viscosity": [0.01], "scenario.drop_height": [7.4e-3, 4.0e-2]},
-        pfc2d_points=[pfc2d.Point(0.025, 0.1, "approach", False, mu) for mu in (0.001, 0.025)])
+        pfc2d_points=[pfc2d.Point(0.025, 0.1, "approach", False, mu) for mu in (0.001, 0.025)],
+        # The moving-bed study, two seeds of Kelvin-Voigt and the rough film, 0.4 s each.
+        sediment_studies={"names": ["moving_bed"], "cases": ["kelvin_voigt", "rough"],
+                          "seeds": [1, 2], "settings": {"run.duration": 0.4}})
     return out, data
 
 
@@ -61,6 +65,9 @@ def test_the_contact_models_give_about_the_same_cumulative_kinetic_energy(reduce
     _, data = reduced
     (case,) = data["sediment_cases"]
     assert 90.0 < case["ke_percent"]["min"] and case["ke_percent"]["max"] < 110.0
+    # Most of it accrues before the grains have settled (measured 93 % on average over the
+    # 0.3 m/s, 0.025 Pa s case's seeds 1-3).
+    assert data["sediment_ke_share_before_settling"] > 0.8
 
 
 def test_lubrication_keeps_more_clumps_in_suspension(reduced):
@@ -114,6 +121,28 @@ def test_the_pfc2d_study_in_the_report(reduced):
     page = (out / "index.html").read_text()
     assert "the film evaluated as PFC2D did" in page
     assert "<code>pair_radius = \"sphere\"</code>" in page  # the departures table
+
+
+def test_the_sediment_studies_in_the_report(reduced):
+    """One study, two seeds, 0.4 s: results.json's row with the issue's keys, its interval
+    around the mean, the figure, the section and the verdict."""
+    out, data = reduced
+    (row,) = data["sediment_studies"]
+    assert (row["name"], row["count"], row["viscosity"], row["inflow_velocity"], row["film"],
+            row["wet_friction"], row["seeds"]) == ("moving_bed", 200, 0.025, 0.9, "rough",
+                                                   0.4, [1, 2])
+    for key in ("ke_percent", "ke_percent_after_settling"):
+        s = row[key]
+        assert s["ci95_low"] < s["mean"] < s["ci95_high"], key
+    # In the first 0.4 s the grains fall and land: the films hardly matter yet.
+    assert 95.0 < row["ke_percent"]["mean"] < 105.0
+    assert (out / "sediment_studies" / "moving_bed" / "sweep.toml").is_file()
+    assert (out / data["figures"]["sediment_studies"]).stat().st_size > 1000
+    page = (out / "index.html").read_text()
+    assert "Sediment studies built to show a contact-model effect" in page
+    verdict = data["paper_verdict"]
+    assert verdict["text"] and html.escape(verdict["text"]) in page
+    assert verdict["ke_percent"]["measured"] == 2  # the matrix case and the study's row
 
 
 def test_the_departures_table_of_theory_md_is_the_reports():

@@ -134,8 +134,8 @@ def _reproduce(args) -> int:
     mode = "the paper's run times (--full)" if args.full else "default settings"
     if not args.quiet:
         print(f"reproducing Tomac & Gutierrez (2013) into {args.out}, {mode}: the drop-test "
-              "sweep and the sediment matrix on one Dask cluster, the St_c study of the "
-              "explicit film (pfc2d), then the report")
+              "sweep, the sediment matrix and the sediment studies on one Dask cluster, "
+              "the St_c study of the explicit film (pfc2d), then the report")
     try:
         data = reproduce(args.out, full=args.full, workers=args.workers,
                          scheduler=args.scheduler, progress=not args.quiet)
@@ -144,10 +144,11 @@ def _reproduce(args) -> int:
         return 2
     out = Path(args.out)
     failed = 0
-    for name in ("drop_sweep", "sediment"):
-        from lubdem.sweep import read_results
+    from lubdem.reproduce.sediment_studies import STUDIES_DIR
+    from lubdem.sweep import read_results
 
-        table = read_results(out / name)
+    for path in [out / "drop_sweep", out / "sediment", *(out / STUDIES_DIR).glob("*/")]:
+        table = read_results(path)
         failed += sum(status != "ok" for status in table["status"])
     for model, st in data["critical_stokes"].items():
         print(f"{model}: critical Stokes number {st['measured']:.3g} (closed form "
@@ -165,6 +166,12 @@ def _reproduce(args) -> int:
     if allp:
         print(f"cumulative kinetic energy, lubrication / Kelvin-Voigt: {allp['mean']:.1f} % "
               f"(min {allp['min']:.1f}, max {allp['max']:.1f}; paper 75-85 %)")
+    for r in data["sediment_studies"]:
+        ke = r["ke_percent"]
+        print(f"sediment study {r['name']}, {r['count']} grains, {r['case']}: KE "
+              f"{ke['mean']:.1f} % of Kelvin-Voigt's (95 % CI {ke['ci95_low']:.1f}-"
+              f"{ke['ci95_high']:.1f}, {ke['n']} seeds)")
+    print(f"verdict: {data['paper_verdict']['text']}")
     print(f"wrote {out / 'index.html'} and {out / 'results.json'}")
     if failed:
         print(f"lubdem: {failed} points failed (see the results.csv files)", file=sys.stderr)
@@ -219,8 +226,9 @@ def main(argv: list[str] | None = None) -> int:
                          "with an HTML report (DIR/index.html, DIR/results.json)")
     rep.add_argument("--out", required=True, help="directory to write (re-use to resume)")
     rep.add_argument("--full", action="store_true", help="the paper's run times (2.5-20 s) "
-                     "and five initial states per case (estimated 75 minutes on 2 cores; the "
-                     "default takes about 12 minutes)")
+                     "and five initial states per case, and the sediment studies with 200-400 "
+                     "grains, six cases and seeds until each interval is narrow (estimated "
+                     "at 5 to 17 hours on 2 cores; the default about 35 minutes)")
     rep.add_argument("--workers", type=_positive_int, default=None,
                      help="worker processes of the local Dask cluster (default: the number "
                      "of cores)")

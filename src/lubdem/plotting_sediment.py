@@ -4,6 +4,7 @@ an animation. Inputs are run directories (run.h5) and ``analysis.sediment`` tabl
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -163,6 +164,36 @@ def percent_figure(case_rows: list[dict], out_png: Path) -> Path:
     axes[0, 0].set_ylabel("cumulative KE, lubrication / KV [%]")
     axes[0, 0].set_ylim(60, 115)
     axes[0, 0].legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(out_png)
+    plt.close(fig)
+    return out_png
+
+
+def studies_figure(rows: list[dict], out_png: Path, band: tuple[float, float]) -> Path:
+    """The sediment studies: per study, grain count and case, the lubricated run's
+    cumulative kinetic energy as a percentage of Kelvin-Voigt's over the whole run (left) and
+    after the grains have settled (right), mean over seeds with the 95 % confidence interval,
+    and the paper's band."""
+    plt = _plt()
+    labels = [f"{r['name']}, N = {r['count']}, {r['case']}" for r in rows]
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 1.2 + 0.28 * len(rows)), dpi=110,
+                             sharey=True)
+    studies = sorted({r["name"] for r in rows})
+    for ax, key, title in ((axes[0], "ke_percent", "whole run"),
+                           (axes[1], "ke_percent_after_settling", "after settling")):
+        for i, r in enumerate(rows):
+            s = r[key]
+            err = [[s["mean"] - s["ci95_low"]], [s["ci95_high"] - s["mean"]]]
+            ax.errorbar(s["mean"], i, xerr=None if math.isnan(s["ci95_low"]) else err,
+                        fmt="o", color=f"C{studies.index(r['name'])}", capsize=3, ms=4)
+        ax.axvspan(*band, color="tab:green", alpha=0.15, label="paper: 15-25 % less")
+        ax.axvline(100, color="k", lw=0.8)
+        ax.set_xlabel(f"cumulative KE, film / Kelvin-Voigt [%], {title}")
+        ax.grid(alpha=0.3, axis="x")
+    axes[0].set_yticks(range(len(rows)), labels, fontsize=7)
+    axes[0].invert_yaxis()
+    axes[0].legend(fontsize=7, loc="lower left")
     fig.tight_layout()
     fig.savefig(out_png)
     plt.close(fig)

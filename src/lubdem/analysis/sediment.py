@@ -28,20 +28,28 @@ def table_rows(table: dict[str, list]) -> list[dict]:
             and r.get("scenario") == "sediment_transport"]
 
 
+def paired_runs(rows: list[dict], reference: str = KV_CASE, keys=CASE_KEYS):
+    """(key, reference run, case, that case's run) for every initial state (``keys`` and the
+    seed) that has the reference and another case, in key order."""
+    by_key: dict[tuple, dict[str, dict]] = {}
+    for r in rows:
+        by_key.setdefault(tuple(r[k] for k in (*keys, SEED_KEY)), {})[r["case"]] = r
+    for key, runs in sorted(by_key.items()):
+        if reference in runs:
+            for case, run in runs.items():
+                if case != reference:
+                    yield key, runs[reference], case, run
+
+
 def pairs(rows: list[dict]) -> list[dict]:
     """One entry per (case, seed) that has both models: the case keys, the seed, and the
     ratios lubrication / Kelvin-Voigt in percent of the cumulative kinetic energy
     (``ke_percent``) and of the suspended-clump time (time integral of the count of
     suspended clumps; ``clump_time_lub``, ``clump_time_kv`` [s])."""
-    by_key: dict[tuple, dict[str, dict]] = {}
-    for r in rows:
-        key = tuple(r[k] for k in (*CASE_KEYS, SEED_KEY))
-        by_key.setdefault(key, {})[r["case"]] = r
     out = []
-    for key, runs in sorted(by_key.items()):
-        if KV_CASE not in runs or LUB_CASE not in runs:
+    for key, kv, case, lub in paired_runs(rows):
+        if case != LUB_CASE:
             continue
-        kv, lub = runs[KV_CASE], runs[LUB_CASE]
         out.append({
             **dict(zip((*CASE_KEYS, SEED_KEY), key)),
             "ke_percent": 100.0 * lub["cumulative_ke"] / kv["cumulative_ke"],
@@ -86,3 +94,58 @@ def cases(rows: list[dict]) -> list[dict]:
             "seeds": [p[SEED_KEY] for p in ps],
         })
     return out
+
+
+#: The grains count as settled once their mean height has fallen this fraction of its whole
+#: fall over the run.
+SETTLED_FRACTION = 0.95
+
+
+def settling_time(series: dict[str, np.ndarray]) -> float:
+    """The first time [s] at which the mean height of the grains in the channel has fallen
+    ``SETTLED_FRACTION`` of its largest fall over the run (from the time series of run.h5:
+    ``potential_energy`` over ``n_particles``, which is proportional to the mean height for
+    grains of one size). The start time if they never fall."""
+    t = series["time"]
+    fall = series["potential_energy"][0] / series["n_particles"][0] - \
+        series["potential_energy"] / np.maximum(series["n_particles"], 1.0)
+    if not fall.max() > 0.0:
+        return float(t[0])
+    return float(t[np.argmax(fall >= SETTLED_FRACTION * fall.max())])
+
+
+def cumulative_ke_after(series: dict[str, np.ndarray], t: float) -> float:
+    """The time integral of the kinetic energy per grain from ``t`` to the end [J s]."""
+    c = series["cumulative_ke"]
+    return float(c[-1] - np.interp(t, series["time"], c))
+
+
+def ci95(values) -> dict[str, float]:
+    """mean, the two ends of its 95 % confidence interval (Student's t; NaN for one value),
+    std (n - 1) and n of a list of numbers."""
+    from scipy.stats import t as student
+
+    v = np.asarray(values, float)
+    n = int(v.size)
+    mean = float(v.mean())
+    if n < 2:
+        return {"mean": mean, "ci95_low": math.nan, "ci95_high": math.nan, "std": math.nan,
+                "n": n}
+    std = float(v.std(ddof=1))
+    half = float(student.ppf(0.975, n - 1)) * std / math.sqrt(n)
+    return {"mean": mean, "ci95_low": mean - half, "ci95_high": mean + half, "std": std,
+            "n": n}
+
+
+def settled_comparison(kv: dict[str, np.ndarray], other: dict[str, np.ndarray]) -> dict:
+    """One initial state run with the reference (``kv``) and another contact model
+    (``other``), from their time series: the later of the two settling times
+    (``settling_time`` [s]), the other's cumulative kinetic energy after it as a percentage of
+    the reference's (``ke_percent_after_settling``), and the reference's share of its
+    cumulative kinetic energy that accrued before it (``ke_share_before_settling``)."""
+    t_s = max(settling_time(kv), settling_time(other))
+    after_kv = cumulative_ke_after(kv, t_s)
+    return {"settling_time": t_s,
+            "ke_percent_after_settling": 100.0 * cumulative_ke_after(other, t_s) / after_kv
+            if after_kv > 0.0 else math.nan,
+            "ke_share_before_settling": 1.0 - after_kv / float(kv["cumulative_ke"][-1])}

@@ -1,11 +1,13 @@
 """``lubdem reproduce``: the paper's two studies in one command, and a report.
 
-Runs the drop-test sweep (``drop_sweep.toml``: Sec. 3, Figs. 4-5) and the sediment matrix
-(``sediment_matrix.toml``: Sec. 4, Figs. 7-17) on one Dask cluster, then the study of what
+Runs the drop-test sweep (``drop_sweep.toml``: Sec. 3, Figs. 4-5), the sediment matrix
+(``sediment_matrix.toml``: Sec. 4, Figs. 7-17) and the sediment studies that can show a
+contact-model effect (``sediment_studies.toml``) on one Dask cluster, then the study of what
 the paper's St_c needs (``pfc2d.py``: the explicit film against Lambda) in this process, and
 writes
 
     DIR/drop_sweep/, DIR/sediment/   the two sweep directories (results.csv, points/)
+    DIR/sediment_studies/NAME/       one sweep directory per sediment study
     DIR/pfc2d/critical_stokes.jsonl  the St_c study, one row per point
     DIR/figures/*.png, *.gif         every figure and the animation
     DIR/results.json                 the headline numbers (``report.headline``)
@@ -80,25 +82,40 @@ def studies(*, full: bool = False, durations=None, sediment_vary: dict | None = 
 
 
 def reproduce(out: str | Path, *, full: bool = False, workers: int | None = None,
-              scheduler=None, progress: bool = True, pfc2d_points=None, **overrides) -> dict:
+              scheduler=None, progress: bool = True, pfc2d_points=None,
+              sediment_studies: dict | None = None, **overrides) -> dict:
     """Run the studies into ``out`` and write the report; returns the headline numbers
     (results.json). ``pfc2d_points`` replaces the St_c study's points (``pfc2d.points()``);
-    ``overrides`` go to ``studies``."""
+    ``sediment_studies`` holds keyword arguments for ``sediment_studies.load``; ``overrides``
+    go to ``studies``."""
     from lubdem.reproduce import pfc2d
+    from lubdem.reproduce import sediment_studies as sst
     from lubdem.reproduce.report import PFC2D_DIR, write_report
 
     out = Path(out)
     t0 = time.perf_counter()
     jobs = studies(full=full, **overrides)
+    contact_effect = sst.load(full=full, **(sediment_studies or {}))
     sed_sweep, sed_points = jobs["sediment"]
     drop_sweep, drop_points = jobs["drop_sweep"]
     # Longest first, so the short drop tests fill the cores at the end.
     sed_points = sorted(sed_points, key=lambda p: (-p.config["run"]["duration"],
                                                    -p.config["fluid"]["viscosity"],
                                                    -p.config["scenario"]["count"]))
-    run_sweeps([(sed_sweep, sed_points, out / "sediment"),
-                (drop_sweep, drop_points, out / "drop_sweep")],
+    run_sweeps([(st.sweep, st.points, out / sst.STUDIES_DIR / st.name) for st in contact_effect]
+               + [(sed_sweep, sed_points, out / "sediment"),
+                  (drop_sweep, drop_points, out / "drop_sweep")],
                scheduler=scheduler, workers=workers, progress=progress)
+    while True:  # more seeds where a study's confidence interval is still too wide (--full)
+        found = sst.rows(out / sst.STUDIES_DIR)
+        extra = {st.name: st.more_points(found) for st in contact_effect}
+        if not any(extra.values()):
+            break
+        for st in contact_effect:
+            st.points = sorted(st.points + extra[st.name], key=lambda p: p.index)
+        run_sweeps([(st.sweep, st.points, out / sst.STUDIES_DIR / st.name)
+                    for st in contact_effect if extra[st.name]],
+                   scheduler=scheduler, workers=workers, progress=progress)
     pfc2d.run_study(out / PFC2D_DIR, pfc2d_points if pfc2d_points is not None
                     else pfc2d.points(full=full), progress=progress)
     return write_report(out, mode="full" if full else "default",

@@ -350,9 +350,10 @@ MATCH_FACTOR = 1.25
 
 
 def summarise(rows: list[dict], target: float = 4.0) -> list[dict]:
-    """Per combination (shell ratio, film, guard) and dt: St_c at each viscosity, and how far
+    """Per combination (shell ratio, film, guard) and dt: St_c at each viscosity, how far
     the worst of them is from ``target`` (``worst_ratio`` = max |ln(St_c / target)| as a
-    factor; None where a viscosity's St_c is not measured); sorted best first."""
+    factor; None where a viscosity's St_c is not measured) and the largest measured
+    ``energy_gain_fraction`` of its points (None if none is); sorted best first."""
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
         key = (r["shell_ratio"], r["film"], r["guard"], r["pair_radius"],
@@ -363,11 +364,14 @@ def summarise(rows: list[dict], target: float = 4.0) -> list[dict]:
         sts = [m["critical_stokes"] for m in sorted(members, key=lambda m: m["viscosity"])]
         worst = max((abs(math.log(s / target)) if measured(s) and s > 0 else math.inf)
                     for s in sts)
+        gains = [m["energy_gain_fraction"] for m in members
+                 if measured(m["energy_gain_fraction"])]
         out.append({"shell_ratio": shell, "film": film, "guard": guard,
                     "pair_radius": pair_radius, "dt": members[0]["dt"],
                     "viscosities": sorted(m["viscosity"] for m in members),
                     "critical_stokes": sts,
-                    "worst_ratio": math.exp(worst) if math.isfinite(worst) else None})
+                    "worst_ratio": math.exp(worst) if math.isfinite(worst) else None,
+                    "energy_gain_fraction": max(gains) if gains else None})
     return sorted(out, key=lambda r: math.inf if r["worst_ratio"] is None else r["worst_ratio"])
 
 

@@ -8,12 +8,16 @@ import html
 import math
 from pathlib import Path
 
+import numpy as np
+
 from lubdem import __version__
 from lubdem.analysis import sediment
 from lubdem.analysis.restitution import (EXPERIMENT_CRITICAL_STOKES, critical_stokes,
                                         critical_stokes_by_model)
 from lubdem.plotting import drop_test_rows, pfc2d_figure, restitution_figures
 from lubdem.reproduce import departures, pfc2d
+from lubdem.reproduce import sediment_studies as sst
+from lubdem.reproduce.verdict import paper_verdict
 from lubdem.runner import write_json_atomic
 from lubdem.sweep.results import read_results
 
@@ -116,8 +120,10 @@ def sediment_figures(sed_dir: Path, fig_dir: Path, pairs: list[dict],
 
 
 def headline(drop_table, sed_table, mode: str, run_time: float,
-             pfc2d_rows: list[dict] | None = None) -> tuple[dict, list, list]:
-    """results.json's content, the sediment pairs and the sediment case rows."""
+             pfc2d_rows: list[dict] | None = None, study_rows: list[dict] | None = None,
+             ) -> tuple[dict, list, list]:
+    """results.json's content (without the matrix's settling: ``settling_summary``), the
+    sediment pairs and the sediment case rows."""
     drop = critical_stokes_by_model(drop_test_rows(drop_table)) if drop_table else {}
     rows = sediment.table_rows(sed_table) if sed_table else []
     pairs = sediment.pairs(rows)
@@ -134,11 +140,28 @@ def headline(drop_table, sed_table, mode: str, run_time: float,
         "pfc2d_best": pfc2d.best_by_option(pfc2d_rows, PAPER["critical_stokes"]) if pfc2d_rows
                       else [],
         "pfc2d_viscosity_spread": pfc2d.viscosity_spread(pfc2d_rows or []),
+        "sediment_studies": study_rows or [],
         "paper": {"critical_stokes": PAPER["critical_stokes"],
                   "ke_reduction_percent": list(PAPER["ke_reduction_percent"]),
                   "experiments_critical_stokes": EXPERIMENT_CRITICAL_STOKES},
     }
+    out["paper_verdict"] = paper_verdict(out)
     return out, pairs, case_rows
+
+
+def settling_summary(sed_dir: Path, pairs: list[dict]) -> dict:
+    """The matrix after settling, from each pair's run.h5 (``analysis.sediment.
+    settled_comparison``): the spread of the KE ratio after settling and the Kelvin-Voigt
+    runs' mean share of their cumulative KE before settling (None without pairs)."""
+    from lubdem.io import read_series
+
+    settled = [sediment.settled_comparison(read_series(sed_dir / p["run_dir_kv"] / "run.h5"),
+                                           read_series(sed_dir / p["run_dir_lub"] / "run.h5"))
+               for p in pairs]
+    return {"sediment_ke_percent_after_settling_all": sediment.spread(
+                [m["ke_percent_after_settling"] for m in settled]) if settled else None,
+            "sediment_ke_share_before_settling": float(np.mean(
+                [m["ke_share_before_settling"] for m in settled])) if settled else None}
 
 
 def write_report(out: str | Path, *, mode: str = "default", run_time: float = math.nan,
@@ -152,8 +175,10 @@ def write_report(out: str | Path, *, mode: str = "default", run_time: float = ma
         path = out / name / "results.csv"
         tables[name] = read_results(path) if path.is_file() else None
     pfc2d_rows = pfc2d.read_rows(out / PFC2D_DIR)
+    study_rows = sst.rows(out / sst.STUDIES_DIR)
     data, pairs, case_rows = headline(tables["drop_sweep"], tables["sediment"], mode,
-                                      run_time, pfc2d_rows)
+                                      run_time, pfc2d_rows, study_rows)
+    data.update(settling_summary(out / "sediment", pairs))
     figs: dict[str, Path] = {}
     if tables["drop_sweep"] and drop_test_rows(tables["drop_sweep"]):
         speed, stokes = restitution_figures(tables["drop_sweep"], fig_dir)
@@ -164,6 +189,11 @@ def write_report(out: str | Path, *, mode: str = "default", run_time: float = ma
             pfc2d.MATCH_FACTOR)
     if pairs:
         figs.update(sediment_figures(out / "sediment", fig_dir, pairs, case_rows, progress))
+    if study_rows:
+        from lubdem.plotting_sediment import studies_figure
+
+        figs["sediment_studies"] = studies_figure(study_rows, fig_dir / "sediment_studies.png",
+                                                  data["paper_verdict"]["ke_percent"]["band"])
     data["figures"] = {k: str(v.relative_to(out)) for k, v in figs.items()}
     write_cases_csv(out / "sediment_cases.csv", case_rows)
     write_json_atomic(out / "results.json", data)
@@ -227,6 +257,7 @@ def render_html(data: dict) -> str:
         for k, p in data["figures"].items())
     notes = "".join(f"<li>{n}</li>" for n in notes_for(data))
     pfc_html = pfc2d_section(data)
+    studies_html = studies_section(data)
     return f"""<!doctype html>
 <html><head><meta charset="utf-8"><title>lubdem reproduction of Tomac &amp; Gutierrez 2013
 </title><style>
@@ -244,11 +275,13 @@ published.</p>
 <h2>Headline numbers</h2>
 <table><tr><th>quantity</th><th>lubdem</th><th>paper (PFC2D)</th><th>experiments</th></tr>
 {head}</table>
+<p><b>Verdict.</b> {html.escape(data['paper_verdict']['text'])}</p>
 <h2>Sediment matrix: lubrication against Kelvin-Voigt</h2>
 <table><tr><th>grains</th><th>mu [Pa s]</th><th>inflow [m/s]</th><th>KE lub/KV [%] mean</th>
 <th>std</th><th>min-max</th><th>seeds</th><th>suspended clumps x time, KV [s]</th>
 <th>same, lubrication [s]</th><th>largest budget residual [%]</th></tr>{case_html}</table>
 {pfc_html}
+{studies_html}
 <h2>Departures from the paper's text</h2>
 <p>Where lubdem's default differs from the paper's text, or the text leaves the choice open, and
 the switch that restores the paper's (docs/theory.md holds the same table).</p>
@@ -312,6 +345,42 @@ h_c/h_0 of the ratios Zhang et al.'s curves in the paper's Fig. 5 use.</p>
 """
 
 
+def studies_section(data: dict) -> str:
+    """The sediment studies built to show a contact-model effect: one table row per study,
+    grain count and case."""
+    found = data.get("sediment_studies") or []
+    if not found:
+        return ""
+
+    def ci(s):
+        return (f"{s['mean']:.1f} [{_num(s['ci95_low'], '.1f')}, {_num(s['ci95_high'], '.1f')}]")
+
+    rows = "".join(
+        f"<tr><td>{html.escape(r['name'])}</td><td>{r['count']}</td><td>{r['viscosity']:g}</td>"
+        f"<td>{r['inflow_velocity']:g}</td><td>{html.escape(r['case'])}</td>"
+        f"<td>{html.escape(r['film'])}</td><td>{r['wet_friction']:g}</td>"
+        f"<td>{html.escape(r['pair_radius'])}</td><td>{len(r['seeds'])}</td>"
+        f"<td>{ci(r['ke_percent'])}</td><td>{ci(r['ke_percent_after_settling'])}</td>"
+        f"<td>{r['settling_time']:.2f}</td><td>{100 * r['ke_share_before_settling']:.0f}</td>"
+        f"<td>{100 * r['budget_residual']:.2f}</td></tr>" for r in found)
+    wide = sum(not r["ci95_narrow"] for r in found)
+    return f"""<h2>Sediment studies built to show a contact-model effect</h2>
+<p>Set-ups where the grains keep colliding after their release (sediment_studies.toml: a
+channel in which they fall 0.15 m through the flow, and an inflow that keeps the bed moving),
+each run with Kelvin-Voigt and with each film from the same initial states. The KE ratio is
+the film's cumulative kinetic energy as a percentage of Kelvin-Voigt's, over the whole run and
+from the settling time on (the later of the two runs' times at which the grains' mean height
+has fallen {100 * sediment.SETTLED_FRACTION:g} % of its fall), with its 95 % confidence
+interval over the seeds (Student's t). {wide} of {len(found)} rows have an interval
+{sst.CI_TARGET:g} points wide or wider.</p>
+<table><tr><th>study</th><th>grains</th><th>mu [Pa s]</th><th>inflow [m/s]</th><th>case</th>
+<th>film</th><th>wet friction</th><th>pair radius</th><th>seeds</th>
+<th>KE film/KV [%] [95 % CI]</th><th>after settling [%] [95 % CI]</th><th>settling time [s]
+</th><th>KV's KE before settling [%]</th><th>largest budget residual [%]</th></tr>{rows}
+</table>
+"""
+
+
 CAPTIONS = {
     "restitution_vs_speed": "Drop test (paper Fig. 4): restitution from rebound heights "
                             "against impact speed, per contact model and viscosity.",
@@ -328,6 +397,10 @@ CAPTIONS = {
     "clumps": "Clumps (gaps below g_ref = 0.1 r for at least 0.05 s): time integral of the "
               "number of suspended clumps per case, and the size histogram over time.",
     "budget": "Energy budget of one run by mechanism, and its residual.",
+    "sediment_studies": "The sediment studies: each film's cumulative kinetic energy as a "
+                        "percentage of Kelvin-Voigt's over the whole run (left) and after "
+                        "settling (right), mean over seeds with the 95 % confidence interval; "
+                        "green: the paper's 15-25 % reduction.",
     "animation": "Animation of the focus case with lubrication (grains by speed, grain and "
                  "fluid velocity arrows).",
 }
@@ -380,22 +453,25 @@ def notes_for(data: dict) -> list[str]:
             visc.setdefault(c["viscosity"], []).append(c["ke_percent"]["mean"])
         by_mu = ", ".join(f"{sum(v) / len(v):.1f} % at {mu:g} Pa s" for mu, v in
                           sorted(visc.items()))
+        after = data.get("sediment_ke_percent_after_settling_all")
+        share = data.get("sediment_ke_share_before_settling")
+        settled = (f" The Kelvin-Voigt runs accrue {100 * share:.0f} % of their cumulative "
+                   "kinetic energy before the grains have settled, while they fall and land; "
+                   f"after settling the ratio is {after['mean']:.1f} % on average (range "
+                   f"{after['min']:.1f}-{after['max']:.1f} %)." if after else "")
+        studies = data.get("sediment_studies") or []
+        studied = (" In the sediment studies built to keep the grains colliding (the table "
+                   "above), the ratio lies between "
+                   f"{min(r['ke_percent']['mean'] for r in studies):.1f} and "
+                   f"{max(r['ke_percent']['mean'] for r in studies):.1f} % over the whole "
+                   "run." if studies else "")
         notes.append(
             f"Kinetic energy: with lubrication the cumulative kinetic energy is "
             f"{allp['mean']:.1f} % of Kelvin-Voigt's on average over all cases and seeds "
             f"(range {allp['min']:.1f}-{allp['max']:.1f} %; by viscosity: {by_mu}); the paper "
-            "reports 75-85 %. Most of the grains' kinetic energy is their settling and "
-            "drift through the fluid, which drag, not contact, sets; the film only removes "
-            "energy in the close approaches, and the two runs share the same solid contact "
-            "(restitution 0.5, friction 0.4), so only the film differs. Where the "
-            "difference is largest it builds up after the grains have settled: on the bed "
-            "the lubricated grains end in a few large touching clumps (largest_clump, "
-            "clumps_on_bed in sediment/results.csv) that no longer roll, while Kelvin-Voigt "
-            "grains bounce apart and the loose ones keep rolling downstream (a lone grain "
-            "rolls the same under both models). The paper's runs "
-            "also reduced the friction on wet contact and used PFC2D's explicit film "
-            "integration; with few grains the spread over initial states is as large as the "
-            "effect, which is why lubdem runs several seeds.")
+            f"reports 75-85 %.{settled}{studied} The two runs of a pair share the solid "
+            "contact (restitution 0.5, friction 0.4) and the initial state, so only the film "
+            "differs.")
         lub = sum(c["clump_time_lub"] for c in cases)
         kv = sum(c["clump_time_kv"] for c in cases)
         notes.append(
