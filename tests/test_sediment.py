@@ -59,6 +59,10 @@ def test_the_scenario_builds_its_own_grains_and_says_so():
         config(**{"scenario.release_lo": [0.36, 0.005]})
     with pytest.raises(ValueError, match="periodic"):
         build(config(**{"run.dim": 3, "run.gravity": [0.0, 0.0, -9.81]}))
+    # A grid too fine for the channel: one line, naming the key (was pydantic's message).
+    with pytest.raises(ValueError, match=r"^scenario.cell_size = 5e-05 m gives 8000 fluid "
+                       r"cells along one side of the channel; the grid allows 4096 [^\n]*$"):
+        build(config(**{"scenario.cell_size": 5e-5}))
 
 
 @pytest.mark.parametrize("dim", [2, 3])

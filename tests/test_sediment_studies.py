@@ -137,9 +137,10 @@ def test_the_verdict_finds_a_ratio_in_the_papers_band_and_names_the_closest_othe
     v = paper_verdict(_data([_row(99.0), _row(83.0, "paper")]))
     assert v["ke_percent"]["reproduced"] and not v["critical_stokes"]["reproduced"]
     assert v["ke_percent"]["inside"] == ["tall_channel, N = 200, 0.025 Pa s, 0.3 m/s, paper"]
-    assert not v["reproduced"] and "only the kinetic-energy ratio is" in v["text"]
+    assert not v["reproduced"] and "So only the kinetic-energy ratio is reproduced" in v["text"]
     v = paper_verdict(_data([_row(99.0), _row(90.0, "paper")]))
     assert not v["ke_percent"]["reproduced"]
+    assert v["text"].endswith("reproduces either of the paper's numbers.")
     assert v["ke_percent"]["closest"]["gap"] == pytest.approx(5.0)
     assert "the closest is tall_channel, N = 200, 0.025 Pa s, 0.3 m/s, paper at 90.0 %" in \
         v["text"]

@@ -110,14 +110,18 @@ class BoundariesConfig(_Strict):
     z_hi: FaceConfig | None = None
 
 
+#: The most fluid cells along one axis of a grid.
+MAX_GRID_CELLS = 4096
+
+
 class FluidGridConfig(_Strict):
     """Volume-averaged Navier-Stokes on a fixed grid, coupled with the particles
     (``lubdem.fluid``, ``lubdem.coupling.GridFluid``; paper Eqs. 9-18)."""
 
     lo: Vec  # grid corner [m]
     hi: Vec  # [m]
-    cells: Annotated[list[Annotated[int, Field(ge=1, le=4096)]], Field(min_length=2,
-                                                                       max_length=3)]
+    cells: Annotated[list[Annotated[int, Field(ge=1, le=MAX_GRID_CELLS)]],
+                     Field(min_length=2, max_length=3)]
     depth: PosFloat | None = None  # 2D: slab depth [m]; default the mean particle diameter
     boundaries: BoundariesConfig
     interval: Annotated[int, Field(ge=1)] = 10  # DEM steps per fluid step

@@ -77,12 +77,13 @@ def paper_verdict(data: dict) -> dict:
                f"; the closest is {closest['label']} at {closest['mean']:.1f} %") + ".")
     both = st["reproduced"] and ke["reproduced"]
     if parts:
+        found = [name for name, hit in (("St_c", st["reproduced"]),
+                                        ("the kinetic-energy ratio", ke["reproduced"])) if hit]
         parts.append("So a stated, physically defensible combination of lubdem's options "
-                     + ("reproduces both of the paper's numbers." if both else
-                        "reproducing both of the paper's numbers has not been found: "
-                        + ("neither is reproduced." if not (st["reproduced"] or
-                                                             ke["reproduced"])
-                           else "only " + ("St_c" if st["reproduced"] else
-                                           "the kinetic-energy ratio") + " is.")))
+                     "reproduces both of the paper's numbers." if both else
+                     f"So only {found[0]} is reproduced by a stated, physically defensible "
+                     "combination of lubdem's options." if found else
+                     "So no stated, physically defensible combination of lubdem's options "
+                     "reproduces either of the paper's numbers.")
     return {"critical_stokes": st, "ke_percent": ke, "reproduced": both,
             "text": " ".join(parts)}

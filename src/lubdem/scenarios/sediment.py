@@ -96,8 +96,8 @@ def expand(cfg):
     """The config with the channel's domain, walls, grains and fluid grid filled in (grains at
     random in the release square, from ``run.seed``: the same for every contact model). The
     grid's interval is set once the DEM step is known (``with_fluid_interval``)."""
-    from lubdem.config import (BoundariesConfig, DomainConfig, FaceConfig, FluidGridConfig,
-                               ParticleGroupConfig, PlaneWallConfig)
+    from lubdem.config import (MAX_GRID_CELLS, BoundariesConfig, DomainConfig, FaceConfig,
+                               FluidGridConfig, ParticleGroupConfig, PlaneWallConfig)
     from lubdem.placement import random_positions
 
     sc, dim = cfg.scenario, cfg.run.dim
@@ -118,6 +118,10 @@ def expand(cfg):
              PlaneWallConfig(kind="plane", point=zero, normal=e_x, material=sc.wall_material,
                              name="inlet")]
     cells = [max(1, round((h - l) / sc.cell_size)) for l, h in zip(lo, hi)]
+    if max(cells) > MAX_GRID_CELLS:
+        raise ValueError(f"scenario.cell_size = {sc.cell_size} m gives {max(cells)} fluid cells "
+                         f"along one side of the channel; the grid allows {MAX_GRID_CELLS} "
+                         "(raise cell_size or shorten the channel)")
     faces = {"x_lo": FaceConfig(kind="inflow", velocity=[sc.inflow_velocity] + zero[1:]),
              "x_hi": FaceConfig(kind="outflow"), "y_lo": FaceConfig(kind="no_slip"),
              "y_hi": FaceConfig(kind=sc.top)}
