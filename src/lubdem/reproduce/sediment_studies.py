@@ -101,8 +101,9 @@ def load(*, full: bool = False, counts=None, cases=None, seeds=None, names=None,
         sweep_data = {"sweep": {"combine": "product"}, "base": cfg,
                       "vary": {"scenario.count": counts, **st["vary"], "run.seed": seeds},
                       "cases": [known[c] for c in chosen]}
-        source = (f"# The sediment study '{st['name']}' (lubdem's {STUDIES_FILE}), as run; "
-                  f"alone: lubdem sweep sweep.toml --out DIR\n" + tomli_w.dumps(sweep_data))
+        source = (f"# The sediment study '{st['name']}' (lubdem's {STUDIES_FILE}) with every "
+                  "seed its mode may run; alone: lubdem sweep sweep.toml --out DIR\n"
+                  + tomli_w.dumps(sweep_data))
         sweep = parse_sweep(sweep_data, source=source)
         every = sweep.points()
         check_points(every)
