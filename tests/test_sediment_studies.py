@@ -95,10 +95,13 @@ def test_study_rows_pair_each_film_with_kelvin_voigt_of_the_same_seed(tmp_path, 
            ("rough", 2): 16.0, ("pfc2d", 1): 10.0, ("pfc2d", 2): 22.0}
     table = {k: [] for k in ("status", "scenario", "case", "scenario.count", "fluid.viscosity",
                              "scenario.inflow_velocity", "run.seed", "run_dir", "cumulative_ke",
-                             "budget_relative_residual")}
+                             "budget_relative_residual", "budget_friction_dissipation",
+                             "budget_dashpot_dissipation", "budget_lubrication_dissipation")}
     for (case, seed), c in cum.items():
+        # Losses: friction c / 10, dashpot 1 (KV) or lubrication 1 (the films).
+        lub = 0.0 if case == "kelvin_voigt" else 1.0
         for k, v in zip(table, ("ok", "sediment_transport", case, 200, 0.025, 0.3, seed,
-                                f"points/{case}{seed}", c, 1e-6)):
+                                f"points/{case}{seed}", c, 1e-6, c / 10, 1.0 - lub, lub)):
             table[k].append(v)
     series = {f"points/{case}{seed}": _series(ke_fall=c / 3.0, ke_bed=c / 3.0)
               for (case, seed), c in cum.items()}
@@ -120,6 +123,10 @@ def test_study_rows_pair_each_film_with_kelvin_voigt_of_the_same_seed(tmp_path, 
                                                                             "reduced")
     assert (pfc["film"], pfc["guard"], pfc["pair_radius"]) == ("pfc2d", True, "sphere")
     assert rough["seeds"] == [1, 2] and not rough["ci95_narrow"]  # 90 and 80: CI +-63
+    # Seed 1: friction 0.9 / 1.0, all losses 1.9 / 2.0; seed 2: 1.6 / 2.0 and 2.6 / 3.0.
+    assert rough["friction_loss_percent"]["mean"] == pytest.approx((90.0 + 80.0) / 2)
+    assert rough["contact_loss_percent"]["mean"] == pytest.approx(
+        (100 * 1.9 / 2.0 + 100 * 2.6 / 3.0) / 2)
 
 
 def _data(studies, best=()):

@@ -361,6 +361,7 @@ def studies_section(data: dict) -> str:
         f"<td>{html.escape(r['film'])}</td><td>{r['wet_friction']:g}</td>"
         f"<td>{html.escape(r['pair_radius'])}</td><td>{len(r['seeds'])}</td>"
         f"<td>{ci(r['ke_percent'])}</td><td>{ci(r['ke_percent_after_settling'])}</td>"
+        f"<td>{ci(r['contact_loss_percent'])}</td><td>{ci(r['friction_loss_percent'])}</td>"
         f"<td>{r['settling_time']:.2f}</td><td>{100 * r['ke_share_before_settling']:.0f}</td>"
         f"<td>{100 * r['budget_residual']:.2f}</td></tr>" for r in found)
     wide = sum(not r["ci95_narrow"] for r in found)
@@ -371,11 +372,14 @@ each run with Kelvin-Voigt and with each film from the same initial states. The 
 the film's cumulative kinetic energy as a percentage of Kelvin-Voigt's, over the whole run and
 from the settling time on (the later of the two runs' times at which the grains' mean height
 has fallen {100 * sediment.SETTLED_FRACTION:g} % of its fall), with its 95 % confidence
-interval over the seeds (Student's t). {wide} of {len(found)} rows have an interval
+interval over the seeds (Student's t). The contact losses are the energy budget's
+dissipation in contacts (film, dashpot and friction), and friction's alone, of the film's run
+as a percentage of Kelvin-Voigt's. {wide} of {len(found)} rows have a KE interval
 {sst.CI_TARGET:g} points wide or wider.</p>
 <table><tr><th>study</th><th>grains</th><th>mu [Pa s]</th><th>inflow [m/s]</th><th>case</th>
 <th>film</th><th>wet friction</th><th>pair radius</th><th>seeds</th>
-<th>KE film/KV [%] [95 % CI]</th><th>after settling [%] [95 % CI]</th><th>settling time [s]
+<th>KE film/KV [%] [95 % CI]</th><th>after settling [%] [95 % CI]</th>
+<th>contact losses film/KV [%]</th><th>friction losses film/KV [%]</th><th>settling time [s]
 </th><th>KV's KE before settling [%]</th><th>largest budget residual [%]</th></tr>{rows}
 </table>
 """

@@ -18,6 +18,7 @@ from pathlib import Path
 import tomli_w
 
 from lubdem.analysis import sediment
+from lubdem.analysis.energy import DISSIPATION_TERMS
 from lubdem.config import ConfigError
 from lubdem.sweep.spec import Point, Sweep, check_points, parse_sweep, set_path
 
@@ -32,6 +33,9 @@ CI_TARGET = 5.0
 STUDY_KEYS = sediment.CASE_KEYS
 #: A row's keys that match STUDY_KEYS.
 ROW_KEYS = ("count", "viscosity", "inflow_velocity")
+#: The energy budget's contact losses (summary.json's ``budget_*``), whose film / reference
+#: ratio says where the energy a film saves or costs goes.
+CONTACT_LOSSES = tuple(t for t in DISSIPATION_TERMS if t.endswith("_dissipation"))
 #: What a row says of its case's contact (``case_settings``).
 SETTINGS = ("model", "film", "wet_friction", "pair_radius", "guard")
 
@@ -126,8 +130,9 @@ def pairs(study: str, table: dict[str, list], run_root: Path, contacts: dict) ->
     """One entry per initial state and lubricated case of one study's finished points (a
     ``read_results`` table; run directories under ``run_root``; ``contacts``: case -> its
     contact table): the case keys, the seed, the case's settings (``case_settings``), the KE
-    ratio of the whole run and after settling (``analysis.sediment.settled_comparison``) and
-    the larger budget residual of the two runs."""
+    ratio of the whole run and after settling (``analysis.sediment.settled_comparison``), the
+    film's contact losses (all of ``CONTACT_LOSSES``, and friction alone) as percentages of
+    the reference's, and the larger budget residual of the two runs."""
     from lubdem.io import read_series
 
     out = []
@@ -140,15 +145,23 @@ def pairs(study: str, table: dict[str, list], run_root: Path, contacts: dict) ->
                     **dict(zip((*STUDY_KEYS, sediment.SEED_KEY), key)),
                     "ke_percent": 100.0 * other["cumulative_ke"] / kv["cumulative_ke"],
                     **settled,
+                    "contact_loss_percent": 100.0 * _losses(other) / _losses(kv),
+                    "friction_loss_percent": 100.0 * other["budget_friction_dissipation"] /
+                    kv["budget_friction_dissipation"],
                     "budget_residual": max(abs(kv["budget_relative_residual"]),
                                            abs(other["budget_relative_residual"]))})
     return out
+
+
+def _losses(run: dict) -> float:
+    return sum(run[f"budget_{t}"] for t in CONTACT_LOSSES)
 
 
 def summarise(pair_list: list[dict]) -> list[dict]:
     """results.json's ``sediment_studies``: one row per study, case and (count, viscosity,
     inflow), with the KE ratio [%] of the whole run (``ke_percent``) and after settling
     (``ke_percent_after_settling``) as mean and 95 % confidence interval over the seeds, the
+    same for the contact losses (``contact_loss_percent``, ``friction_loss_percent``), the
     case's film settings, the mean settling time [s], the reference's mean share of KE before
     settling and the largest budget residual."""
     grouped: dict[tuple, list[dict]] = {}
@@ -165,6 +178,8 @@ def summarise(pair_list: list[dict]) -> list[dict]:
             "ke_percent": ke,
             "ke_percent_after_settling": sediment.ci95(
                 [p["ke_percent_after_settling"] for p in ps]),
+            **{k: sediment.ci95([p[k] for p in ps])
+               for k in ("contact_loss_percent", "friction_loss_percent")},
             "ci95_narrow": bool(ke["ci95_high"] - ke["ci95_low"] < CI_TARGET),
             "settling_time": float(sum(p["settling_time"] for p in ps) / len(ps)),
             "ke_share_before_settling": float(
