@@ -182,3 +182,22 @@ def test_the_full_mode_adds_seeds_only_where_an_interval_is_too_wide():
     # The default mode never adds seeds.
     (default,) = [s for s in sst.load() if s.name == "tall_channel"]
     assert default.more_points(rows) == [] and len(default.points) == len(default.all_points)
+
+
+def test_reproduce_runs_more_seeds_until_the_intervals_are_narrow(tmp_path, monkeypatch):
+    """The orchestration of --full, with the runs stubbed: the first round runs seeds 1-5,
+    a wide row asks for 6-10 of its count, a narrow one ends the loop."""
+    import lubdem.reproduce as rep
+
+    calls = []
+    monkeypatch.setattr(rep, "run_sweeps", lambda jobs, **kw: calls.append(
+        {str(out): {p.params.get("run.seed") for p in points} for _, points, out in jobs}))
+    answers = iter([[{"name": "tall_channel", "count": 200, "viscosity": 0.025,
+                      "inflow_velocity": 0.3, "ci95_narrow": False}], []])
+    monkeypatch.setattr(sst, "rows", lambda path: next(answers))
+    monkeypatch.setattr("lubdem.reproduce.pfc2d.run_study", lambda *a, **k: None)
+    monkeypatch.setattr("lubdem.reproduce.report.write_report", lambda *a, **k: {})
+    rep.reproduce(tmp_path, full=True)
+    first, second = calls
+    assert first[str(tmp_path / "sediment_studies" / "tall_channel")] == {1, 2, 3, 4, 5}
+    assert second == {str(tmp_path / "sediment_studies" / "tall_channel"): set(range(1, 11))}

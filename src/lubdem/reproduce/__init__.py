@@ -106,7 +106,9 @@ def reproduce(out: str | Path, *, full: bool = False, workers: int | None = None
                + [(sed_sweep, sed_points, out / "sediment"),
                   (drop_sweep, drop_points, out / "drop_sweep")],
                scheduler=scheduler, workers=workers, progress=progress)
-    while True:  # more seeds where a study's confidence interval is still too wide (--full)
+    # More seeds where a study's confidence interval is still too wide (--full only: reading
+    # the studies' runs back costs a pass over their run.h5 files).
+    while any(st.seed_batch for st in contact_effect):
         found = sst.rows(out / sst.STUDIES_DIR)
         extra = {st.name: st.more_points(found) for st in contact_effect}
         if not any(extra.values()):
