@@ -144,10 +144,10 @@ def _reproduce(args) -> int:
         return 2
     out = Path(args.out)
     failed = 0
-    from lubdem.reproduce.sediment_studies import STUDIES_DIR
+    from lubdem.reproduce.sediment_studies import STUDIES_DIR, study_dirs
     from lubdem.sweep import read_results
 
-    for path in [out / "drop_sweep", out / "sediment", *(out / STUDIES_DIR).glob("*/")]:
+    for path in [out / "drop_sweep", out / "sediment", *study_dirs(out / STUDIES_DIR)]:
         table = read_results(path)
         failed += sum(status != "ok" for status in table["status"])
     for model, st in data["critical_stokes"].items():

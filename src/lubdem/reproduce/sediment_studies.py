@@ -11,6 +11,7 @@ back as results.json's ``sediment_studies``.
 from __future__ import annotations
 
 import copy
+import functools
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -135,12 +136,14 @@ def pairs(study: str, table: dict[str, list], run_root: Path, contacts: dict) ->
     the reference's, and the larger budget residual of the two runs."""
     from lubdem.io import read_series
 
+    @functools.cache  # the reference's run is paired with every other case of its seed
+    def series(run_dir: str) -> dict:
+        return read_series(run_root / run_dir / "run.h5")
+
     out = []
     for key, kv, case, other in sediment.paired_runs(sediment.table_rows(table), REFERENCE,
                                                      STUDY_KEYS):
-        settled = sediment.settled_comparison(read_series(run_root / kv["run_dir"] / "run.h5"),
-                                              read_series(run_root / other["run_dir"] /
-                                                          "run.h5"))
+        settled = sediment.settled_comparison(series(kv["run_dir"]), series(other["run_dir"]))
         out.append({"name": study, "case": case, **case_settings(contacts[case]),
                     **dict(zip((*STUDY_KEYS, sediment.SEED_KEY), key)),
                     "ke_percent": 100.0 * other["cumulative_ke"] / kv["cumulative_ke"],
@@ -189,14 +192,19 @@ def summarise(pair_list: list[dict]) -> list[dict]:
     return rows
 
 
+def study_dirs(studies_dir: Path) -> list[Path]:
+    """The study directories under ``studies_dir`` that have a results.csv, by name."""
+    return sorted(path.parent for path in Path(studies_dir).glob("*/results.csv"))
+
+
 def rows(studies_dir: Path) -> list[dict]:
     """``summarise`` over every study directory under ``studies_dir`` that has results."""
     from lubdem.sweep.results import read_results
 
     found = []
-    for path in sorted(Path(studies_dir).glob("*/results.csv")):
-        spec = tomllib.loads((path.parent / "sweep.toml").read_text(encoding="utf-8"))
+    for path in study_dirs(studies_dir):
+        spec = tomllib.loads((path / "sweep.toml").read_text(encoding="utf-8"))
         contacts = {c["name"]: c["contact"] for c in spec["cases"]}
-        found += pairs(path.parent.name, read_results(path), path.parent, contacts)
+        found += pairs(path.name, read_results(path), path, contacts)
     return summarise(found)
 
