@@ -265,8 +265,7 @@ def contact_counts(sim) -> tuple[float, float, int, int]:
     dx = p.x[pr[:, 1]] - p.x[pr[:, 0]]
     gap = np.sqrt((dx * dx).sum(axis=1)) - p.radius[pr[:, 0]] - p.radius[pr[:, 1]]
     in_contact = int((gap < 0).sum())
-    dist = np.einsum("iwa,wa->iw", p.x[:, None, :] - w.points_at(sim.state.time)[None],
-                     w.normal)
+    dist, _ = w.contacts(sim.state.time, p.x)
     walls = int((dist - p.radius[:, None] < 0).sum())
     return 2.0 * in_contact / p.n, walls / p.n, in_contact, pl.npairs
 

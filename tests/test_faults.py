@@ -135,11 +135,13 @@ def test_a_failed_write_names_the_file_keeps_the_checkpoint_and_restarts_bitwise
 
 @pytest.fixture
 def small_disk(tmp_path):
-    """A 900 kB tmpfs (the run writes 640 kB, reserving up to 420 kB ahead), where the machine lets the tests mount one."""
+    """A 1.4 MB tmpfs (the run writes 1.1 MB, reserving up to 420 kB ahead; each wall's load
+    columns take a chunk of their own in run.h5), where the machine lets the tests mount
+    one."""
     mount = tmp_path / "small"
     mount.mkdir()
     if shutil.which("mount") is None or subprocess.run(
-            ["mount", "-t", "tmpfs", "-o", "size=900k", "tmpfs", str(mount)],
+            ["mount", "-t", "tmpfs", "-o", "size=1400k", "tmpfs", str(mount)],
             capture_output=True).returncode != 0:
         pytest.skip("cannot mount a small file system here")
     try:

@@ -5,9 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lubdem.neighbors import PairList
-
-
-NO_WALLS = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, np.int32))
+from lubdem.walls import Walls
 
 
 def brute_force(x, radius, skin, box_len):
@@ -41,9 +39,12 @@ def test_pair_list_matches_brute_force(dim, n, seed, periodic, spread):
     wall_normal = np.zeros((3, 3))
     wall_normal[:, :dim] = rng.normal(size=(3, dim))
     wall_normal /= np.linalg.norm(wall_normal, axis=1)[:, None]
+    walls = Walls()
+    for k in range(3):
+        walls.add_plane(wall_point[k], wall_normal[k], name=f"w{k}")
     pl = PairList.empty(dim, skin)
     pl.build(x, radius, np.zeros(n, np.int32), ids, np.zeros((1, 1)), np.zeros(3), box_len,
-             wall_point, wall_normal, np.zeros(3, np.int32))
+             walls.at(0.0), walls.type, 0.0)
     found = pl.pairs[: pl.npairs]
     assert len({tuple(sorted(p)) for p in found}) == pl.npairs  # no duplicates
     assert {tuple(sorted(p)) for p in found} == brute_force(x, radius, skin, box_len)
@@ -61,7 +62,7 @@ def test_overflow_reallocates():
     x = rng.uniform(0, 3.0, (200, 3))
     pl = PairList.empty(3, 0.5)
     pl.build(x, np.full(200, 0.5), np.zeros(200, np.int32), np.arange(200), np.zeros((1, 1)),
-             np.zeros(3), np.zeros(3), *NO_WALLS)
+             np.zeros(3), np.zeros(3), Walls().at(0.0), np.zeros(0, np.int32), 0.0)
     assert pl.npairs > 8 * 200  # more than the initial capacity
     assert pl.pairs.shape[0] >= pl.npairs
     assert {tuple(p) for p in pl.pairs[: pl.npairs]} == brute_force(x, np.full(200, 0.5), 0.5,

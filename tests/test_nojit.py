@@ -10,6 +10,7 @@ import numpy as np
 SCRIPT = """
 import sys, numpy as np
 from lubdem.neighbors import PairList
+from lubdem.walls import Walls
 from lubdem.testing import floor, kv_spec, make_sim
 x = [[0, 0, 0.999e-3], [3e-3, 0, 1.5e-3], [4.99e-3, 0.1e-3, 1.5e-3], [8e-3, 0, 3e-3]]
 v = [[0.05, 0, -0.01], [0.02, 0.01, 0], [-0.02, 0, 0.01], [0, 0, -0.1]]
@@ -20,9 +21,9 @@ p = sim.state.particles
 rng = np.random.default_rng(1)
 x = rng.uniform(0, 5, (40, 3)); r = rng.uniform(0.2, 0.6, 40)
 pl = PairList.empty(3, 0.2)
+w = Walls(); w.add_plane([0, 0, 0], [0, 1, 0])
 pl.build(x, r, np.zeros(40, np.int32), np.arange(40), np.zeros((1, 1)), np.zeros(3),
-         np.array([5.0, 0.0, 5.0]), np.zeros((1, 3)), np.array([[0.0, 1.0, 0.0]]),
-         np.zeros(1, np.int32))
+         np.array([5.0, 0.0, 5.0]), w.at(0.0), w.type, 0.0)
 np.savez({out!r}, x=p.x, v=p.v, omega=p.omega, force=p.force, torque=p.torque,
          hist=sim.state.pairs.hist[: sim.state.pairs.npairs], wall_hist=sim.state.pairs.wall_hist[: sim.state.pairs.nwall],
          pairs=pl.pairs[: pl.npairs], wall_pairs=pl.wall_pairs[: pl.nwall])

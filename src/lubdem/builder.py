@@ -17,6 +17,7 @@ from lubdem.placement import lattice_positions, random_positions
 from lubdem.simulation import Gravity, RunState, Simulation, System, automatic_time_step
 from lubdem.state import ParticleState
 from lubdem.walls import Domain, Walls
+from lubdem.walls.mesh import Mesh, read_stl, transformed
 
 
 def _pad3(vec, fill=0.0):
@@ -134,12 +135,11 @@ def build(cfg: Config) -> tuple[System, RunState]:
     if cfg.domain is not None and cfg.domain.walls:
         walls.add_box(cfg.domain.lo, cfg.domain.hi, dim=dim, type=index[cfg.domain.wall_material],
                       name="domain", skip_axes=domain.periodic)
-    for w in cfg.walls:
-        if w.kind == "plane":
-            walls.add_plane(w.point, w.normal, velocity=w.velocity or (0.0,) * dim,
-                            type=index[w.material], name=w.name)
-        else:
-            walls.add_box(w.lo, w.hi, dim=dim, type=index[w.material], name=w.name)
+    for k, w in enumerate(cfg.walls):
+        try:
+            add_wall(walls, w, index[w.material], name=w.name or f"{w.kind}{k}", dim=dim)
+        except ValueError as exc:
+            raise ValueError(f"walls[{k}]: {exc}") from None
 
     rng = np.random.default_rng(cfg.run.seed)
     if cfg.scenario.kind == "drop_test":
@@ -247,16 +247,45 @@ def check_initial_state(system: System, p: ParticleState, cfg: Config) -> None:
                              f"outside the domain along {'xyz'[a]} ([{lo[a]:g}, {hi[a]:g}] m)")
     pairs = PairList.empty(p.dim, 0.0)
     w = system.walls
+    at = w.at(0.0)
     pairs.build(p.x, p.radius, p.type, p.id, system.tables.gap_range, system.domain.lo_array(),
-                system.domain.lengths(), w.points_at(0.0), w.normal, w.type)
+                system.domain.lengths(), at, w.type, 0.0)
     ratio, i, j = largest_overlap(p.x, p.radius, pairs.pairs, pairs.npairs, pairs.wall_pairs,
-                                  pairs.nwall, w.points_at(0.0), w.normal,
+                                  pairs.nwall, at.kind, at.geom, at.topo, at.vstart, at.vtris,
                                   system.domain.lengths())
     if ratio > cfg.run.initial_overlap:
-        other = f"particle {p.id[j]}" if j >= 0 else f"wall {w.names[-1 - j]!r}"
+        other = f"particle {p.id[j]}" if j >= 0 else f"wall {w.names[w.body[-1 - j]]!r}"
         raise ValueError(f"particles: particle {p.id[i]} starts overlapping {other} by "
                          f"{ratio:.3g} x its radius (run.initial_overlap = "
                          f"{cfg.run.initial_overlap:g}); move or shrink the particles")
+
+
+def add_wall(walls: Walls, w, type: int, *, name: str, dim: int) -> None:
+    """Add the wall of one ``[[walls]]`` table (``config.WallConfig``) to ``walls``."""
+    if w.kind == "box":
+        walls.add_box(w.lo, w.hi, dim=dim, type=type, name=name)
+        return
+    motion = {"velocity": w.velocity, "angular_velocity": w.angular_velocity,
+              "center": w.center, "remove_at": w.remove_at, "type": type, "name": name}
+    if w.kind == "plane":
+        walls.add_plane(w.point, w.normal, **motion)
+    elif w.kind == "rectangle":
+        walls.add_rectangle(w.point, w.normal, w.extents, axis=w.axis, **motion)
+    elif w.kind == "disc":
+        walls.add_disc(w.point, w.normal, w.radius, **motion)
+    elif w.kind == "cylinder":
+        walls.add_revolution(w.point, w.axis, w.radius, length=w.length, inside=w.inside,
+                             **motion)
+    elif w.kind == "mesh":
+        mesh = (read_stl(w.file, scale=w.scale, offset=w.offset) if w.file is not None else
+                transformed(Mesh(np.asarray(w.vertices, float), np.asarray(w.faces)), w.scale,
+                            w.offset))
+        walls.add_mesh(mesh, **motion)
+    elif w.kind == "cone":
+        walls.add_revolution(w.point, w.axis, w.radius, end_radius=w.end_radius,
+                             length=w.length, inside=w.inside, **motion)
+    else:  # (the config's union names every kind)
+        raise ValueError(f"unknown wall kind '{w.kind}'")
 
 
 def build_simulation(cfg: Config, observers=None) -> Simulation:

@@ -18,6 +18,7 @@ from pydantic import (BaseModel, ConfigDict, Field, ValidationError, create_mode
 from lubdem.contact import registry
 
 Vec = Annotated[list[float], Field(min_length=2, max_length=3)]
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 PosFloat = Annotated[float, Field(gt=0)]
 
 
@@ -239,13 +240,23 @@ def _default_solid(value):
 
 
 # -- geometry ----------------------------------------------------------------------------------
-class PlaneWallConfig(_Strict):
+class _WallBase(_Strict):
+    """What every wall has: a material (its contact and its films' shell), a name (its
+    columns in the outputs) and a prescribed rigid motion."""
+
+    material: str
+    name: str = ""
+    velocity: Vec | None = None  # prescribed translation [m/s]
+    #: prescribed rotation [rad/s] (3 components; about z in 2D) about ``center``
+    angular_velocity: Vec3 | None = None
+    center: Vec | None = None  # centre of rotation at t = 0 [m]; default the wall's point
+    remove_at: PosFloat | None = None  # time [s] at which the wall is taken out (an orifice opens)
+
+
+class PlaneWallConfig(_WallBase):
     kind: Literal["plane"]
     point: Vec  # [m]
     normal: Vec  # points into the particles' side
-    velocity: Vec | None = None  # prescribed translation [m/s]
-    material: str
-    name: str = ""
 
 
 class BoxWallConfig(_Strict):
@@ -256,7 +267,77 @@ class BoxWallConfig(_Strict):
     name: str = "box"
 
 
-WallConfig = Annotated[Union[PlaneWallConfig, BoxWallConfig], Field(discriminator="kind")]
+class RectangleWallConfig(_WallBase):
+    """A finite plane rectangle, touched from either side (3D)."""
+
+    kind: Literal["rectangle"]
+    point: Vec  # its centre [m]
+    normal: Vec
+    extents: Annotated[list[PosFloat], Field(min_length=2, max_length=2)]  # side lengths [m]
+    #: in-plane direction of the first extent; default x (or y) projected onto the plane
+    axis: Vec | None = None
+
+
+class DiscWallConfig(_WallBase):
+    """A finite plane disc, touched from either side (3D)."""
+
+    kind: Literal["disc"]
+    point: Vec  # its centre [m]
+    normal: Vec
+    radius: PosFloat  # [m]
+
+
+class CylinderWallConfig(_WallBase):
+    """A cylinder's lateral surface (open ends), infinite or from ``point`` over ``length``
+    along ``axis``; in 2D a circle (axis along z, no length)."""
+
+    kind: Literal["cylinder"]
+    point: Vec  # a point of the axis (where a finite cylinder starts) [m]
+    axis: Vec3
+    radius: PosFloat  # [m]
+    length: PosFloat | None = None  # [m]; default infinite
+    inside: bool = True  # the particles are inside it
+
+
+class ConeWallConfig(_WallBase):
+    """A cone's lateral surface from ``point`` over ``length`` along ``axis``, of radius
+    ``radius`` at ``point`` and ``end_radius`` at the other end (3D): a hopper's bottom."""
+
+    kind: Literal["cone"]
+    point: Vec  # the axis point where the cone starts [m]
+    axis: Vec3
+    radius: Annotated[float, Field(ge=0)]  # at ``point`` [m]
+    end_radius: Annotated[float, Field(ge=0)]  # at ``point + length axis`` [m]
+    length: PosFloat  # [m]
+    inside: bool = True
+
+
+class MeshWallConfig(_WallBase):
+    """A triangle mesh: from an STL file (ASCII or binary), or from vertices and faces (3D)."""
+
+    kind: Literal["mesh"]
+    file: str | None = None  # STL file, relative to the config file's folder
+    vertices: list[Vec3] | None = None  # [m] (before scale and offset)
+    faces: list[Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=3,
+                                                                   max_length=3)]] | None = None
+    scale: PosFloat = 1.0  # multiplies the file's (or the vertices') coordinates
+    offset: Vec3 = [0.0, 0.0, 0.0]  # added after scaling [m]
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        if (self.file is None) == (self.vertices is None and self.faces is None):
+            raise ValueError("give either file or vertices and faces")
+        if self.file is None and (self.vertices is None or self.faces is None):
+            raise ValueError("give both vertices and faces")
+        return self
+
+
+WallConfig = Annotated[Union[PlaneWallConfig, BoxWallConfig, RectangleWallConfig,
+                             DiscWallConfig, CylinderWallConfig, ConeWallConfig,
+                             MeshWallConfig],
+                       Field(discriminator="kind")]
+#: Wall kinds that exist in 3D only.
+WALLS_3D = ("rectangle", "disc", "cone", "mesh")
 
 
 class ParticleGroupConfig(_Strict):
@@ -446,6 +527,19 @@ class Config(_Strict):
                 raise ValueError(f"particles[{k}]: material '{g.material}' needs a density")
         for k, w in enumerate(self.walls):
             need(w.material, f"walls[{k}].material")
+            if dim == 2 and w.kind in WALLS_3D:
+                raise ValueError(f"walls[{k}]: kind '{w.kind}' needs run.dim = 3")
+            if dim == 2 and w.kind == "cylinder" and (w.axis[:2] != [0.0, 0.0]
+                                                      or w.length is not None):
+                raise ValueError(f"walls[{k}]: in 2D a cylinder is a circle: axis = [0, 0, 1] "
+                                 "and no length")
+            spin = getattr(w, "angular_velocity", None)
+            if dim == 2 and spin is not None and spin[:2] != [0.0, 0.0]:
+                raise ValueError(f"walls[{k}].angular_velocity: in 2D only about z "
+                                 f"([0, 0, w]), got {spin}")
+        wall_names = [w.name for w in self.walls if w.name]
+        if len(set(wall_names)) != len(wall_names):
+            raise ValueError(f"walls: two walls share a name in {wall_names}")
         for k, o in enumerate(self.contact_override):
             for name in o.materials:
                 need(name, f"contact_override[{k}].materials")
@@ -525,7 +619,7 @@ def _vectors(cfg: Config):
         if cfg.domain.periodic is not None:
             yield "domain.periodic", cfg.domain.periodic
     for k, w in enumerate(cfg.walls):
-        for name in ("point", "normal", "velocity", "lo", "hi"):
+        for name in ("point", "normal", "velocity", "lo", "hi", "center"):
             if getattr(w, name, None) is not None:
                 yield f"walls[{k}].{name}", getattr(w, name)
     for k, g in enumerate(cfg.particles):
@@ -555,6 +649,12 @@ def parse_config(data: dict, base_dir: str | Path | None = None) -> Config:
     except ValidationError as exc:
         raise ConfigError(_one_line(exc, data, cls)) from None
     cfg.plugins = plugins  # absolute: a restart or a sweep's worker finds them from anywhere
+    base = Path(base_dir) if base_dir is not None else Path.cwd()
+    for k, w in enumerate(cfg.walls):  # mesh files likewise
+        if getattr(w, "file", None) is not None:
+            w.file = str((base / w.file).resolve())
+            if not Path(w.file).is_file():
+                raise ConfigError(f"walls[{k}].file = {w.file!r}: no such file")
     return cfg
 
 

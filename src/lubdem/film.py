@@ -16,8 +16,9 @@ result does not depend on the thread count:
 3. J / dt added to the forces (-n on i, +n on j) and, with ``kick`` > 0, its closing half kick
    to v: J kick / (dt m), kick = dt/2 in a step, 0 in the first evaluation.
 
-Contact geometry as in ``forces``: n from i to j, h = |x_j - x_i| - r_i - r_j; for a wall,
-n = -normal and h the distance to the plane minus the radius. The film impulse goes into the
+Contact geometry as in ``forces``: n from i to j, h = |x_j - x_i| - r_i - r_j; for a wall
+element, n and the distance from ``walls.geometry.wall_contact``, h that distance minus the
+radius, and the wall's velocity taken at the contact point. The film impulse goes into the
 pair's last history slot; the pass returns the films' loss for the energy budget.
 """
 
@@ -29,7 +30,8 @@ import numpy as np
 from numba import njit
 
 from lubdem.contact.lubrication import FILM_ROUGH, FLOOR_RATIO, NO_FILM, SHELL_GAP, film_impulse
-from lubdem.forces import loop_geometry
+from lubdem.forces import add_wall_load, loop_geometry
+from lubdem.walls.geometry import wall_contact, wall_point_velocity
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -49,11 +51,11 @@ def film_may_act(rough, h, u, dt, p, r_eff):
 
 
 @njit(cache=True, error_model="numpy")
-def drift_bound(v, force, mass_min, wall_velocity, dt):
+def drift_bound(v, force, mass_min, wall_speed, dt):
     """(pairs, walls): bounds [m] on how far a gap can move over the next drift without the
     films, dt times twice the largest |v| + dt/2 |F| / m_min (1-norms: no square roots;
     mass_min [kg] the lightest particle's mass), and for a wall the largest particle's plus
-    the wall's speed."""
+    ``wall_speed``, the largest speed of a wall's surface [m/s] (times sqrt 3: a 1-norm)."""
     zc = min(2, v.shape[1] - 1)
     zf = 1.0 if v.shape[1] == 3 else 0.0
     vmax = 0.0
@@ -62,11 +64,7 @@ def drift_bound(v, force, mass_min, wall_velocity, dt):
         vmax = max(vmax, abs(v[i, 0]) + abs(v[i, 1]) + zf * abs(v[i, zc]))
         fmax = max(fmax, abs(force[i, 0]) + abs(force[i, 1]) + zf * abs(force[i, zc]))
     umax = vmax + 0.5 * dt * fmax / mass_min if v.shape[0] else 0.0
-    wmax = 0.0
-    for w in range(wall_velocity.shape[0]):
-        wmax = max(wmax, abs(wall_velocity[w, 0]) + abs(wall_velocity[w, 1])
-                   + abs(wall_velocity[w, 2]))
-    return dt * 2.0 * umax, dt * (umax + wmax)
+    return dt * 2.0 * umax, dt * (umax + math.sqrt(3.0) * wall_speed)
 
 
 @njit(cache=True, inline="always")
@@ -93,12 +91,16 @@ def record_entry(ent, geo, count, k, nx, ny, nz, h, u, w, r_eff):
 
 @njit(cache=True, error_model="numpy")
 def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs, nwall,
-              wall_hist, wall_point, wall_normal, wall_velocity, wall_type, film, film_params,
-              gap_range, box_len, dt, kick, listed, wall_listed, listed_count, chunk_start,
+              wall_hist, wall_kind, wall_geom, wall_topo, wall_vstart, wall_vtris, wall_body,
+              wall_type, body_velocity,
+              body_omega, body_center, wall_speed, wall_load, film, film_params, gap_range,
+              box_len, dt, kick, listed, wall_listed, listed_count, chunk_start,
               wall_chunk_start, listed_band, mass_min, resistance_table):
     """Film impulses of the step (module doc) into the last history slot of ``hist``/
-    ``wall_hist`` [N s], their forces J/dt into ``force`` [N] and, with ``kick`` [s] > 0,
-    their closing half kick into v [m/s]; ``film`` (nt, nt) the film of each pair type
+    ``wall_hist`` [N s], their forces J/dt into ``force`` [N] (their reactions on the walls
+    into ``wall_load`` (nb, WALL_LOAD): ``forces.add_wall_load``) and, with ``kick`` [s] > 0,
+    their closing half kick into v [m/s]; the walls as ``forces.contact_forces`` takes them,
+    ``wall_speed`` [m/s] the largest speed of a wall's surface; ``film`` (nt, nt) the film of each pair type
     (``lubrication.NO_FILM``, ...) and ``film_params`` (nt * nt, FILM_ROW) its rows;
     ``gap_range`` the type pairs' reach [m]; ``mass_min`` [kg] the lightest particle's mass (or
     less); ``resistance_table`` the exact resistance's (``ContactTables.resistance_table``).
@@ -121,7 +123,7 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
     ntypes = film.shape[0]
     film_slot = hist.shape[1] - 1
     half = 0.5 * dt
-    reach, wall_reach = drift_bound(v, force, mass_min, wall_velocity, dt)
+    reach, wall_reach = drift_bound(v, force, mass_min, wall_speed, dt)
     every = max(reach, wall_reach) > listed_band  # the lists may have missed some
     nlists = 1 if every else listed_count.shape[0]
     size = npairs + nwall
@@ -180,17 +182,19 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
             fk = film[ti, tw]
             if fk == NO_FILM:
                 continue
-            px = x[i, 0] - wall_point[wl, 0]
-            py = x[i, 1] - wall_point[wl, 1]
-            pz = x[i, zc] * zf - wall_point[wl, 2]
-            h = (px * wall_normal[wl, 0] + py * wall_normal[wl, 1] + pz * wall_normal[wl, 2]
-                 - radius[i])
+            xi, yi, zi = x[i, 0], x[i, 1], x[i, zc] * zf
+            dist, nx, ny, nz = wall_contact(wall_kind[wl], wall_geom, wall_topo, wall_vstart,
+                                            wall_vtris, wl, xi, yi, zi,
+                                            radius[i] + gap_range[ti, tw] + wall_reach)
+            h = dist - radius[i]
             if h >= gap_range[ti, tw] + wall_reach or h <= -wall_reach:
                 continue
-            nx, ny, nz = -wall_normal[wl, 0], -wall_normal[wl, 1], -wall_normal[wl, 2]
-            wx = v[i, 0] - wall_velocity[wl, 0]
-            wy = v[i, 1] - wall_velocity[wl, 1]
-            wz = v[i, zc] * zf - wall_velocity[wl, 2]
+            wvx, wvy, wvz = wall_point_velocity(wall_body[wl], body_velocity, body_omega,
+                                                body_center, xi + dist * nx, yi + dist * ny,
+                                                zi + dist * nz)
+            wx = v[i, 0] - wvx
+            wy = v[i, 1] - wvy
+            wz = v[i, zc] * zf - wvz
             w = wx * nx + wy * ny + wz * nz
             u = w + half / mass[i] * (force[i, 0] * nx + force[i, 1] * ny
                                       + force[i, zc] * zf * nz)
@@ -240,6 +244,12 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
         else:
             i = wall_pairs[k - npairs, 0]
             wall_hist[k - npairs, film_slot] = jk
+            # (the contact point from the gap: h = dist - r, along n)
+            lw = geo[e, 3] + radius[i]
+            add_wall_load(wall_load, wall_body[wall_pairs[k - npairs, 1]], body_velocity,
+                          body_omega, body_center, x[i, 0] + lw * geo[e, 0],
+                          x[i, 1] + lw * geo[e, 1], x[i, zc] * zf + lw * geo[e, 2], -fx, -fy,
+                          -fz)
         add_force_and_kick(force, v, i, -fx, -fy, -fz, kick / mass[i], zc, zf)
     loss = 0.0
     ahead = 0.0
@@ -257,9 +267,14 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
             daz -= aj * force[j, zc] * zf
         else:
             wl = wall_pairs[k - npairs, 1]
-            dvx -= wall_velocity[wl, 0]
-            dvy -= wall_velocity[wl, 1]
-            dvz -= wall_velocity[wl, 2]
+            lw = geo[e, 3] + radius[i]
+            wvx, wvy, wvz = wall_point_velocity(wall_body[wl], body_velocity, body_omega,
+                                                body_center, x[i, 0] + lw * geo[e, 0],
+                                                x[i, 1] + lw * geo[e, 1],
+                                                x[i, zc] * zf + lw * geo[e, 2])
+            dvx -= wvx
+            dvy -= wvy
+            dvz -= wvz
         nx, ny, nz = geo[e, 0], geo[e, 1], geo[e, 2]
         w_now = dvx * nx + dvy * ny + dvz * nz
         loss += jf[e] * w_now

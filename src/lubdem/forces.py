@@ -25,6 +25,8 @@ from collections import namedtuple
 import numpy as np
 from numba import njit, prange
 
+from lubdem.walls.geometry import TRIANGLE, wall_contact, wall_point_velocity
+
 
 #: Diagnostics of one evaluation: elastic energy stored in contacts [J], and the energy
 #: dissipated over the step by dashpots, lubrication and friction [J].
@@ -137,6 +139,84 @@ def entry_types(entries, k, first_types, second_types):
     the particle types, for a wall candidate the particle's and the wall's."""
     return (np.uintp(first_types[np.uintp(entries[k, 0])]),
             np.uintp(second_types[np.uintp(entries[k, 1])]))
+
+
+#: Columns of a chunk's load on each wall body: the force the particles exert on it [N], its
+#: torque about the body's centre [N m], and the power the body delivers to them [W].
+WALL_LOAD = 7
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def add_wall_load(load, body, velocity, omega, center, qx, qy, qz, fx, fy, fz):
+    """Add to ``load`` (nb, WALL_LOAD) the reaction of the force f [N] a particle feels at
+    the contact point q on wall body ``body``: -f on the body, (q - c) x (-f) its torque,
+    and f . v_wall(q) the power the body delivers."""
+    rx, ry, rz = qx - center[body, 0], qy - center[body, 1], qz - center[body, 2]
+    wvx, wvy, wvz = wall_point_velocity(body, velocity, omega, center, qx, qy, qz)
+    load[body, 0] -= fx
+    load[body, 1] -= fy
+    load[body, 2] -= fz
+    load[body, 3] -= ry * fz - rz * fy
+    load[body, 4] -= rz * fx - rx * fz
+    load[body, 5] -= rx * fy - ry * fx
+    load[body, 6] += fx * wvx + fy * wvy + fz * wvz
+
+
+@njit(cache=True, error_model="numpy")
+def carry_mesh_history(x, radius, ptype, wall_pairs, k0, k1, kind, geom, topo, vstart, vtris,
+                       body, wall_type, gap_range, hist, laws):
+    """Hand a contact's history on from triangle to triangle of a mesh, in the candidates
+    k0..k1-1 (by particle, then element): where a particle's contact with a wall body has
+    passed from one triangle to another since the last evaluation (one now in reach with a
+    fresh history, another out of reach with one left), the new triangle takes it, so that a
+    sphere sliding across a mesh keeps its tangential spring as on one plane. ``laws``: the
+    history slots the laws keep (the film's last slot is the film pass's)."""
+    dim = x.shape[1]
+    zc, zf = min(2, dim - 1), 1.0 if dim == 3 else 0.0
+    start = k0
+    while start < k1:
+        i = wall_pairs[start, 0]
+        b = body[wall_pairs[start, 1]]
+        stop = start + 1
+        while stop < k1 and wall_pairs[stop, 0] == i and body[wall_pairs[stop, 1]] == b:
+            stop += 1
+        held_any = False  # (a group with no history has none to hand on: most of them)
+        if stop - start > 1 and kind[wall_pairs[start, 1]] == TRIANGLE:
+            for k in range(start, stop):
+                for s in range(laws):
+                    held_any = held_any or hist[k, s] != 0.0
+        if held_any:
+            donor = start
+            for k in range(start, stop):
+                e = wall_pairs[k, 1]
+                d = wall_contact(kind[e], geom, topo, vstart, vtris, e, x[i, 0], x[i, 1],
+                                 x[i, zc] * zf, radius[i] + gap_range[ptype[i], wall_type[e]])[0]
+                if d - radius[i] >= gap_range[ptype[i], wall_type[e]]:
+                    continue  # out of reach: no contact to give a history to
+                fresh = True
+                for s in range(laws):
+                    fresh = fresh and hist[k, s] == 0.0
+                if not fresh:
+                    continue
+                # The next candidate of the group, out of reach now, that still holds one.
+                while donor < stop:
+                    ed = wall_pairs[donor, 1]
+                    dd = wall_contact(kind[ed], geom, topo, vstart, vtris, ed, x[i, 0],
+                                      x[i, 1], x[i, zc] * zf,
+                                      radius[i] + gap_range[ptype[i], wall_type[ed]])[0]
+                    held = False
+                    for s in range(laws):
+                        held = held or hist[donor, s] != 0.0
+                    if held and dd - radius[i] >= gap_range[ptype[i], wall_type[ed]]:
+                        break
+                    donor += 1
+                if donor == stop:
+                    break
+                for s in range(laws):
+                    hist[k, s] = hist[donor, s]
+                    hist[donor, s] = 0.0
+                donor += 1
+        start = stop
 
 
 @njit(cache=True, inline="always")

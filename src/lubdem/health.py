@@ -13,6 +13,7 @@ import numpy as np
 from numba import njit
 
 from lubdem.neighbors import squared_distance
+from lubdem.walls.geometry import wall_contact
 
 #: Steps between health checks.
 CHECK_STEPS = 100
@@ -24,10 +25,10 @@ class BlowUp(RuntimeError):
 
 
 @njit(cache=True, error_model="numpy")
-def largest_overlap(x, radius, pairs, npairs, wall_pairs, nwall, wall_point, wall_normal,
-                    box_len):
-    """(overlap / smaller radius [-], i, j) of the deepest listed contact; j = -1 - w for wall
-    w. Periodic axes (box_len > 0) use the nearest image."""
+def largest_overlap(x, radius, pairs, npairs, wall_pairs, nwall, wall_kind, wall_geom,
+                    wall_topo, wall_vstart, wall_vtris, box_len):
+    """(overlap / smaller radius [-], i, j) of the deepest listed contact; j = -1 - e for wall
+    element e. Periodic axes (box_len > 0) use the nearest image."""
     dim = x.shape[1]
     best, bi, bj = 0.0, -1, 0
     for k in range(npairs):
@@ -36,11 +37,11 @@ def largest_overlap(x, radius, pairs, npairs, wall_pairs, nwall, wall_point, wal
         ratio = (radius[i] + radius[j] - d) / min(radius[i], radius[j])
         if ratio > best:
             best, bi, bj = ratio, i, j
+    zc, zf = min(2, dim - 1), 1.0 if dim == 3 else 0.0
     for k in range(nwall):
         i, w = wall_pairs[k, 0], wall_pairs[k, 1]
-        dist = 0.0
-        for a in range(dim):
-            dist += (x[i, a] - wall_point[w, a]) * wall_normal[w, a]
+        dist = wall_contact(wall_kind[w], wall_geom, wall_topo, wall_vstart, wall_vtris, w,
+                            x[i, 0], x[i, 1], x[i, zc] * zf)[0]
         ratio = (radius[i] - dist) / radius[i]
         if ratio > best:
             best, bi, bj = ratio, i, -1 - w
@@ -72,10 +73,12 @@ def check(sim, max_overlap: float, confined: np.ndarray | None = None) -> None:
     s, st = sim.state, sim.system
     p = s.particles
     pl, w = s.pairs, st.walls
+    at = w.at(s.time)
     ratio, i, j = largest_overlap(p.x, p.radius, pl.pairs, pl.npairs, pl.wall_pairs, pl.nwall,
-                                  w.points_at(s.time), w.normal, sim._box_len)
+                                  at.kind, at.geom, at.topo, at.vstart, at.vtris,
+                                  sim._box_len)
     if ratio > max_overlap:
-        other = f"particle {p.id[j]}" if j >= 0 else f"wall {w.names[-1 - j]!r}"
+        other = f"particle {p.id[j]}" if j >= 0 else f"wall {w.names[w.body[-1 - j]]!r}"
         raise BlowUp(f"particle {p.id[i]}: overlap with {other} is {ratio:.3g} x its radius "
                      f"{_where(sim)} (run.max_overlap = {max_overlap:g}); likely cause: the "
                      "contact is too soft for the impact speed (raise the stiffness or "

@@ -15,13 +15,14 @@ and rebuilds when it overflowed (``PairList.build``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import math
 
 import numpy as np
 from numba import njit
 
+from lubdem.walls.geometry import element_boxes, listing_distance
 
 
 @njit(cache=True, inline="always")
@@ -141,23 +142,101 @@ def build_pair_list(x, radius, ptype, ids, gap_range, skin, lo, cell_size, ncell
     return npairs
 
 
+def element_grid(box_lo, box_hi, bounded, pad: float, cutoff: float):
+    """(lo, cell_size, ncell) of a grid over the bounded elements' boxes grown by ``pad``
+    [m], with cells at least ``cutoff`` wide and at most about two per element."""
+    if not bounded.any():
+        return np.zeros(3), np.ones(3), np.ones(3, np.int64)
+    lo = box_lo[bounded].min(axis=0) - pad
+    extent = np.maximum(box_hi[bounded].max(axis=0) + pad - lo, cutoff)
+    ncell = np.maximum(1, (extent // cutoff).astype(np.int64))
+    while ncell.prod() > max(27, 2 * int(bounded.sum())):
+        ncell = np.maximum(1, ncell // 2)
+    return lo, extent / ncell, ncell
+
+
 @njit(cache=True)
-def build_wall_list(x, radius, ptype, wall_point, wall_normal, wall_type, gap_range, skin,
-                    out):
-    """Fill ``out`` (cap, 2) int32 with (particle row, wall) candidates whose gap is below
-    gap_range + skin, ordered by row then wall; return their number (may exceed cap)."""
+def bin_elements(box_lo, box_hi, bounded, pad, lo, cell_size, ncell):
+    """(cell_start (ncells + 1,), cell_elements, unbounded): the bounded elements whose box,
+    grown by ``pad`` [m], meets each cell of the grid (lo, cell_size, ncell), in element
+    order; and the unbounded ones, which every particle tests."""
+    ne = box_lo.shape[0]
+    ncells = ncell[0] * ncell[1] * ncell[2]
+    span = np.zeros((ne, 6), np.int64)
+    count = np.zeros(ncells + 1, np.int64)
+    nfree = 0
+    for e in range(ne):
+        if not bounded[e]:
+            nfree += 1
+            continue
+        empty = False
+        for a in range(3):
+            c0 = int(math.floor((box_lo[e, a] - pad - lo[a]) / cell_size[a]))
+            c1 = int(math.floor((box_hi[e, a] + pad - lo[a]) / cell_size[a]))
+            if c1 < 0 or c0 >= ncell[a] or box_hi[e, a] < box_lo[e, a]:
+                empty = True  # beyond the grid, or removed
+            span[e, a], span[e, 3 + a] = max(c0, 0), min(c1, ncell[a] - 1)
+        if empty:
+            span[e, 3:] = -1
+            continue
+        for cx in range(span[e, 0], span[e, 3] + 1):
+            for cy in range(span[e, 1], span[e, 4] + 1):
+                for cz in range(span[e, 2], span[e, 5] + 1):
+                    count[(cx * ncell[1] + cy) * ncell[2] + cz + 1] += 1
+    for c in range(ncells):
+        count[c + 1] += count[c]
+    fill = count[:-1].copy()
+    members = np.empty(count[ncells], np.int64)
+    free = np.empty(nfree, np.int64)
+    nfree = 0
+    for e in range(ne):
+        if not bounded[e]:
+            free[nfree] = e
+            nfree += 1
+            continue
+        for cx in range(span[e, 0], span[e, 3] + 1):
+            for cy in range(span[e, 1], span[e, 4] + 1):
+                for cz in range(span[e, 2], span[e, 5] + 1):
+                    f = (cx * ncell[1] + cy) * ncell[2] + cz
+                    members[fill[f]] = e
+                    fill[f] += 1
+    return count, members, free
+
+
+@njit(cache=True)
+def build_wall_list(x, radius, ptype, kind, geom, topo, vstart, vtris, wall_type, gap_range,
+                    skin, lo, cell_size, ncell, cell_start, members, free, out):
+    """Fill ``out`` (cap, 2) int32 with (particle row, wall element) candidates whose gap is
+    below gap_range + skin (``walls.geometry.listing_distance``), ordered by row then element;
+    return their number (may exceed cap). Each particle tests the elements binned in its cell
+    of the elements' grid (lo, cell_size, ncell: ``bin_elements``), if it lies in that grid,
+    and the unbounded ones, merged in element order."""
     n, dim = x.shape
+    zc, zf = min(2, dim - 1), 1.0 if dim == 3 else 0.0
     cap = out.shape[0]
     count = 0
     for i in range(n):
-        for w in range(wall_point.shape[0]):
-            dist = 0.0
-            for a in range(dim):
-                dist += (x[i, a] - wall_point[w, a]) * wall_normal[w, a]
-            if dist - radius[i] < gap_range[ptype[i], wall_type[w]] + skin:
+        f = 0
+        inside = True
+        for ax in range(3):
+            c = int(math.floor(((x[i, ax] if ax < dim else 0.0) - lo[ax]) / cell_size[ax]))
+            inside = inside and 0 <= c < ncell[ax]
+            f = f * ncell[ax] + min(max(c, 0), ncell[ax] - 1)
+        a, a_end = (cell_start[f], cell_start[f + 1]) if inside else (0, 0)
+        b, b_end = 0, free.shape[0]
+        px, py, pz = x[i, 0], x[i, 1], x[i, zc] * zf
+        while a < a_end or b < b_end:  # merge the two sorted lists
+            if b >= b_end or (a < a_end and members[a] < free[b]):
+                e = members[a]
+                a += 1
+            else:
+                e = free[b]
+                b += 1
+            dist = listing_distance(kind[e], geom, topo, vstart, vtris, e, px, py, pz)
+            if dist - radius[i] < gap_range[ptype[i], wall_type[e]] + skin:
                 if count < cap:
                     out[count, 0] = i
-                    out[count, 1] = w
+                    out[count, 1] = e
                 count += 1
     return count
 
@@ -240,19 +319,6 @@ def _active(keys_fn, rows, hist):
     return keys_fn(rows[live]), live
 
 
-@njit(cache=True)
-def max_wall_shift(wall_point, wall_ref, wall_normal):
-    """Largest distance [m] any wall (w, 3) has moved along its normal since ``wall_ref``: a
-    kernel, as the NumPy expression cost several microseconds per step for a few walls."""
-    best = 0.0
-    for w in range(wall_point.shape[0]):
-        d = 0.0
-        for a in range(3):
-            d += (wall_point[w, a] - wall_ref[w, a]) * wall_normal[w, a]
-        best = max(best, abs(d))
-    return best
-
-
 @dataclass
 class PairList:
     """The Verlet lists (particle pairs and particle-wall candidates), their rebuild reference
@@ -267,13 +333,13 @@ class PairList:
     wall_pairs: np.ndarray = None  # (capw, 2) int32 (particle row, wall index)
     nwall: int = 0
     wall_hist: np.ndarray = None  # (capw, HIST_SIZE) float64 history
-    wall_ref: np.ndarray = None  # (n_walls, 3) wall points at the last build [m]
+    wall_ref_time: float = 0.0  # time of the last build [s] (where the walls were then)
+    _bins: tuple | None = field(default=None, repr=False, compare=False)
 
     @classmethod
     def empty(cls, dim: int, skin: float, hist_size: int = 1) -> "PairList":
         return cls(np.zeros((0, 2), np.int32), 0, np.zeros((0, hist_size)), np.zeros((0, dim)),
-                   skin, 0, np.zeros((0, 2), np.int32), 0, np.zeros((0, hist_size)),
-                   np.zeros((0, 3)))
+                   skin, 0, np.zeros((0, 2), np.int32), 0, np.zeros((0, hist_size)), 0.0)
 
     def fit_history(self, hist_size: int) -> None:
         """Widen or narrow the history rows to ``hist_size`` slots (the registered models'
@@ -291,28 +357,46 @@ class PairList:
             return out
         self.hist, self.wall_hist = fit(self.hist), fit(self.wall_hist)
 
-    def needs_rebuild(self, max_disp_sq: float, wall_point: np.ndarray,
-                      wall_normal: np.ndarray, margin: float = 1.0) -> bool:
+    def needs_rebuild(self, max_disp_sq: float, wall_shift: float,
+                      margin: float = 1.0) -> bool:
         """True once a particle may have closed half the skin against another particle, or
         the whole skin against a (moving) wall. ``max_disp_sq`` [m^2]: the largest squared
-        particle displacement since the last build (from ``integrate.advance``). ``margin`` < 1
-        rebuilds earlier (free-flight steps, which may each cover a fraction of the skin)."""
-        if self.wall_ref.shape != wall_point.shape:
-            return True
+        particle displacement since the last build (from ``integrate.advance``);
+        ``wall_shift`` [m] a bound on how far a wall's surface has moved since
+        (``Walls.shift``). ``margin`` < 1 rebuilds earlier (free-flight steps, which may each
+        cover a fraction of the skin)."""
         dp = math.sqrt(max_disp_sq)
-        dw = max_wall_shift(wall_point, self.wall_ref, wall_normal)
+        dw = wall_shift
         return 2.0 * dp > margin * self.skin or dp + dw > margin * self.skin
 
-    def build(self, x, radius, ptype, ids, gap_range, lo_domain, box_len, wall_point,
-              wall_normal, wall_type, *, old_ids: np.ndarray | None = None) -> None:
+    def _wall_bins(self, at, pad: float, cutoff: float):
+        """The wall elements in their grid (``element_grid``, ``bin_elements``): kept from
+        one build to the next while the walls are the same (unmoved: ``Walls.at`` gives the
+        same object) and the pad and cell size have not grown, so a build of a large static
+        mesh costs what its touching triangles cost. (Any cell size lists the same
+        candidates: an element sits in every cell its grown box meets.)"""
+        kept = self._bins
+        if kept is not None and kept[0] is at and kept[1] >= pad:
+            return kept[3]
+        box_lo, box_hi, bounded = element_boxes(at.kind, at.geom)
+        lo, cell_size, ncell = element_grid(box_lo, box_hi, bounded, pad, cutoff)
+        bins = (lo, cell_size, ncell, *bin_elements(box_lo, box_hi, bounded, pad, lo, cell_size,
+                                                    ncell))
+        self._bins = (at, pad, cutoff, bins)
+        return bins
+
+    def build(self, x, radius, ptype, ids, gap_range, lo_domain, box_len, walls_at,
+              wall_type, time: float, *, old_ids: np.ndarray | None = None) -> None:
         """Rebuild both lists and carry over the history of pairs still listed, matched by ids.
 
         ``old_ids`` are the ids the current rows of ``pairs`` referred to (defaults to ``ids``;
-        pass them when particles were removed or reordered since the last build). Walls are
-        (w, 3) arrays at the current time.
+        pass them when particles were removed or reordered since the last build). The wall
+        elements are ``walls_at`` (``Walls.at``), those at the current time [s], ``time``,
+        binned into a grid of their own (``_wall_bins``).
         """
         old_ids = ids if old_ids is None else old_ids
-        n_walls = wall_point.shape[0]
+        at = walls_at
+        n_walls = at.kind.shape[0]
         old_keys, old_rows = _active(lambda r: pair_keys(old_ids, r), self.pairs[: self.npairs],
                                      self.hist[: self.npairs])
         old_wkeys, old_wrows = _active(lambda r: wall_keys(old_ids, r, n_walls),
@@ -327,9 +411,11 @@ class PairList:
                               box_len), max(self.pairs.shape[0], 8 * n, 16))
         hist = np.zeros((pairs.shape[0], self.hist.shape[1]))
         _carry_history(old_keys, old_rows, self.hist, pair_keys(ids, pairs[:npairs]), hist)
+        pad = (float(radius.max()) if n else 0.0) + float(gap_range.max()) + self.skin
+        bins = self._wall_bins(at, pad, cutoff)
         wpairs, nwall = _fill_sized(
-            build_wall_list, (x, radius, ptype, wall_point, wall_normal,
-                              np.asarray(wall_type, np.int32), gap_range, self.skin),
+            build_wall_list, (x, radius, ptype, at.kind, at.geom, at.topo, at.vstart, at.vtris,
+                              np.asarray(wall_type, np.int32), gap_range, self.skin, *bins),
             max(self.wall_pairs.shape[0], n, 16))
         whist = np.zeros((wpairs.shape[0], self.hist.shape[1]))
         _carry_history(old_wkeys, old_wrows, self.wall_hist, wall_keys(ids, wpairs[:nwall],
@@ -337,5 +423,5 @@ class PairList:
         self.pairs, self.npairs, self.hist = pairs, npairs, hist
         self.wall_pairs, self.nwall, self.wall_hist = wpairs, nwall, whist
         self.x_ref = x.copy()
-        self.wall_ref = np.array(wall_point, dtype=float)
+        self.wall_ref_time = float(time)
         self.builds += 1

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lubdem.io import read_frame
+from lubdem.io import read_frame, read_walls
 
 
 def snapshot(run_h5: str | Path, out_png: str | Path, frame: int = -1) -> Path:
@@ -24,6 +24,7 @@ def snapshot(run_h5: str | Path, out_png: str | Path, frame: int = -1) -> Path:
     vert = x.shape[1] - 1
     order = np.argsort(x[:, 1]) if x.shape[1] == 3 else np.arange(len(r))  # far grains first
     fig, ax = plt.subplots(figsize=(5, 5), dpi=120)
+    _draw_walls(ax, read_walls(run_h5), t, x, r, vert)
     circles = PatchCollection([Circle((x[i, 0], x[i, vert]), r[i]) for i in order],
                               cmap="viridis", edgecolor="k", linewidth=0.2)
     circles.set_array(speed[order])
@@ -38,6 +39,25 @@ def snapshot(run_h5: str | Path, out_png: str | Path, frame: int = -1) -> Path:
     fig.savefig(out_png)
     plt.close(fig)
     return Path(out_png)
+
+
+def _draw_walls(ax, arrays: dict, t: float, x: np.ndarray, r: np.ndarray, vert: int) -> None:
+    """The walls at time t, projected on the snapshot's plane: translucent grey faces (3D)
+    or lines (2D, where each wall is a strip across z)."""
+    from matplotlib.collections import PolyCollection
+
+    from lubdem.walls import Walls
+    from lubdem.walls.tessellate import triangles, view_box
+
+    if not arrays:
+        return
+    walls = Walls.from_arrays(arrays)
+    dim = x.shape[1]
+    points, tris, _ = triangles(walls.at(t), walls.body, *view_box(x, r), dim)
+    flat = points[:, [0, vert]][tris]
+    ax.add_collection(PolyCollection(flat, facecolors=(0.5, 0.5, 0.5, 0.12),
+                                     edgecolors=(0.3, 0.3, 0.3, 0.6 if dim == 2 else 0.0),
+                                     linewidths=1.0))
 
 
 #: Line styles of the contact models in restitution plots.

@@ -33,11 +33,12 @@ from lubdem.analysis.energy import BUDGET_RESIDUALS, BUDGET_TERMS, energy_budget
 from lubdem.builder import build
 from lubdem.config import Config, ConfigError, parse_config
 from lubdem.coupling import GridFluid
-from lubdem.io import PvdIndex, RunFile, write_grid_vtr, write_particles_vtp
+from lubdem.io import PvdIndex, RunFile, write_grid_vtr, write_particles_vtp, write_surface_vtp
 from lubdem.io.checkpoint import read_checkpoint, write_checkpoint
 from lubdem.io.files import WriteError, reason, replace_atomic
 from lubdem.io.lock import RunLock
 from lubdem.simulation import Simulation
+from lubdem.walls.tessellate import triangles, view_box
 
 
 def particle_fields(p) -> dict[str, np.ndarray]:
@@ -45,9 +46,37 @@ def particle_fields(p) -> dict[str, np.ndarray]:
             "angular_velocity": p.omega, "force": p.force}
 
 
+#: The load on a wall body in its series columns ``wall_<name>_<quantity>_<axis>``: the force
+#: the particles exert on it [N] and its torque about the wall's centre [N m].
+WALL_LOAD_COLUMNS = tuple((q, a) for q in ("force", "torque") for a in "xyz")
+
+
+def wall_loads(sim) -> dict[str, dict[str, list[float]]]:
+    """Each wall body's load at the last evaluation: name -> ``force`` [N], ``torque``
+    [N m] (3 components each; about the wall's centre)."""
+    load = sim.wall_load
+    return {name: {"force": load[b, 0:3].tolist(), "torque": load[b, 3:6].tolist()}
+            for b, name in enumerate(sim.system.walls.names)}
+
+
+def flat_summary(summary: dict) -> dict:
+    """The summary with ``wall_forces`` as scalars (run.h5 keeps scalars only), named as the
+    series columns: ``wall_<name>_force_x`` ..."""
+    flat = {k: v for k, v in summary.items() if k != "wall_forces"}
+    for name, load in summary.get("wall_forces", {}).items():
+        for q, a in WALL_LOAD_COLUMNS:
+            flat[f"wall_{name}_{q}_{a}"] = load[q]["xyz".index(a)]
+    return flat
+
+
 def series_row(sim, scenario) -> dict[str, float]:
-    """One run.h5 time-series row: the energies, then the scenario's own columns."""
+    """One run.h5 time-series row: the energies, each wall's load, then the scenario's own
+    columns."""
     row = energy_row(sim)
+    load = sim.wall_load
+    for b, name in enumerate(sim.system.walls.names):
+        row.update({f"wall_{name}_{q}_{a}": float(load[b, k])
+                    for k, (q, a) in enumerate(WALL_LOAD_COLUMNS)})
     if hasattr(scenario, "series_row"):
         row.update(scenario.series_row(sim))
     return row
@@ -156,6 +185,23 @@ class _Outputs:
     checkpoint_every: _Every
     fluid: GridFluid | None = None
     fluid_pvd: PvdIndex | None = None
+    walls_pvd: PvdIndex | None = None
+    system: object = None  # (for the walls' drawing)
+    _view: tuple | None = None  # the box the infinite walls are drawn across
+
+    def write_walls(self, k: int, state) -> None:
+        """vtk/walls_NNNNNN.vtp: the walls where they are at the frame's time."""
+        st = self.system
+        if self._view is None:
+            d = st.domain
+            finite = [d.lo[a] if d.hi[a] > d.lo[a] else 0.0 for a in range(3)]
+            self._view = view_box(state.particles.x, state.particles.radius, finite,
+                                  [d.hi[a] for a in range(3)])
+        points, tris, body = triangles(st.walls.at(state.time), st.walls.body, *self._view,
+                                       st.dim)
+        name = Path("vtk") / f"walls_{k:06d}.vtp"
+        write_surface_vtp(self.out / name, points, tris, {"wall": body})
+        self.walls_pvd.add(state.time, self.out / name)
 
     def write_frame(self, state) -> None:
         fields = particle_fields(state.particles)
@@ -167,6 +213,8 @@ class _Outputs:
             write_particles_vtp(self.out / name, state.particles.x,
                                 {key: val for key, val in fields.items() if key != "position"})
             self.pvd.add(state.time, self.out / name)
+            if self.walls_pvd is not None:
+                self.write_walls(k, state)
             if cells is not None and self.fluid_pvd is not None:
                 name = Path("vtk") / f"fluid_{k:06d}.vtr"
                 write_grid_vtr(self.out / name, _grid_nodes(self.fluid), cells)
@@ -215,12 +263,16 @@ class _Run:
             "next_checkpoint": o.checkpoint_every.next,
             "pvd": o.pvd.entries if o.pvd else None,
             "fluid_pvd": o.fluid_pvd.entries if o.fluid_pvd else None,
+            "walls_pvd": o.walls_pvd.entries if o.walls_pvd else None,
+            "walls_view": [v.tolist() for v in o._view] if o._view is not None else None,
             "scenario": self.scenario.state_dict(),
             "diagnostics": sim.diagnostics,
             "wall_time": self.wall_time(),
             "threads": sim.system.threads,
             "energy_start": self.energy_start,
             "plugins": self.cfg.plugins,  # absolute paths (config.resolve_plugins)
+            "mesh_files": {str(k): w.file for k, w in enumerate(self.cfg.walls)
+                           if getattr(w, "file", None) is not None},  # absolute likewise
         }
         arrays = sim.state_dict()
         path = write_checkpoint(o.out / name, arrays, meta,
@@ -295,6 +347,7 @@ class _Run:
             "simulated_time": state.time,
             "wall_time": self.wall_time(),
             "neighbor_builds": state.pairs.builds,
+            "wall_forces": wall_loads(self.sim),
             **self.scenario.summary(),
         }
         if system.track_energy and "budget_residual" not in summary:  # (sediment: its own)
@@ -307,7 +360,7 @@ class _Run:
                            fluid_clamped_cells=int(info.clamped_cells),
                            fluid_min_raw_porosity=float(info.min_raw_porosity),
                            fluid_continuity_residual=float(info.fluid.continuity_residual))
-        o.rf.write_summary(summary)
+        o.rf.write_summary(flat_summary(summary))
         write_json_atomic(o.out / "summary.json", summary)
         return summary
 
@@ -356,10 +409,13 @@ def run_config(cfg: Config, out_dir: str | Path, *, config_text: str = "",
             if pvd:
                 (out / "vtk").mkdir(exist_ok=True)
             rf = RunFile.create(out / "run.h5", config_text=config_text, version=__version__,
-                                seed=cfg.run.seed, attrs={"dt": system.dt, "dim": system.dim})
+                                seed=cfg.run.seed, attrs={"dt": system.dt, "dim": system.dim},
+                                walls=system.walls.to_arrays() if system.walls.count else None)
             fluid = grid_fluid(system)
             fluid_pvd = PvdIndex(out / "fluid.pvd") if pvd and fluid else None
-            outputs = _Outputs(out, rf, pvd, *_schedules(cfg, state.time), fluid, fluid_pvd)
+            walls_pvd = PvdIndex(out / "walls.pvd") if pvd and system.walls.count else None
+            outputs = _Outputs(out, rf, pvd, *_schedules(cfg, state.time), fluid, fluid_pvd,
+                               walls_pvd, system)
             run = _Run(cfg, config_text, sim, scenario, outputs, state.time + cfg.run.duration)
             run.check()
             rf.append_series(**series_row(sim, scenario))
@@ -402,6 +458,8 @@ def restart_run(out_dir: str | Path, *, progress: bool = False) -> dict:
         raise ConfigError(f"{out / CHECKPOINT}: its config is not valid TOML: {exc}") from None
     if meta.get("plugins"):  # the plugins as first resolved (relative to the config's folder)
         data["plugins"] = meta["plugins"]
+    for k, path in meta.get("mesh_files", {}).items():  # the mesh files likewise
+        data["walls"][int(k)]["file"] = path
     cfg = parse_config(data)
     cfg.run.threads = meta["threads"]  # as run, even if set by `lubdem run --threads`
     system, built = build(cfg)
@@ -425,11 +483,17 @@ def restart_run(out_dir: str | Path, *, progress: bool = False) -> dict:
             if meta.get("fluid_pvd") is not None:
                 fluid_pvd = PvdIndex(out / "fluid.pvd")
                 fluid_pvd.entries = [tuple(e) for e in meta["fluid_pvd"]]
+            walls_pvd = None
+            if meta.get("walls_pvd") is not None:
+                walls_pvd = PvdIndex(out / "walls.pvd")
+                walls_pvd.entries = [tuple(e) for e in meta["walls_pvd"]]
             schedules = _schedules(cfg, 0.0)
             for every, key in zip(schedules, ("next_frame", "next_series", "next_checkpoint")):
                 every.next = meta[key]
             (out / BLOWUP_CHECKPOINT).unlink(missing_ok=True)
-        outputs = _Outputs(out, rf, pvd, *schedules, fluid, fluid_pvd)
+        outputs = _Outputs(out, rf, pvd, *schedules, fluid, fluid_pvd, walls_pvd, system)
+        if meta.get("walls_view") is not None:
+            outputs._view = tuple(np.asarray(v, float) for v in meta["walls_view"])
         run = _Run(cfg, config_text, sim, scenario, outputs, meta["t_end"], meta["wall_time"],
                    meta.get("energy_start"), kept)
         return run.execute(progress)

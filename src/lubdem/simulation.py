@@ -18,14 +18,15 @@ import numpy as np
 from lubdem import health
 from lubdem.contact import generate, registry
 from lubdem.film import film_pass
-from lubdem.forces import (DIAG_NAMES, NDIAG, add_chunks_and_kick, add_chunks_and_kick_parallel,
-                           chunk_bounds, chunk_reach, chunk_rows)
+from lubdem.forces import (DIAG_NAMES, NDIAG, WALL_LOAD, add_chunks_and_kick,
+                           add_chunks_and_kick_parallel, chunk_bounds, chunk_reach, chunk_rows)
 from lubdem.integrate import (add_acceleration, add_acceleration_parallel, advance,
                               advance_parallel)
 from lubdem.materials import ContactTables, collision_time
 from lubdem.neighbors import PairList, cell_order, list_cutoff
 from lubdem.state import ParticleState
 from lubdem.walls import Domain, Walls
+from lubdem.walls.geometry import TRIANGLE
 
 
 class ForceProvider(Protocol):
@@ -121,7 +122,7 @@ class RunState:
                   "pairs/x_ref": pl.x_ref, "pairs/skin": np.array(pl.skin),
                   "pairs/builds": np.array(pl.builds),
                   "pairs/wall_pairs": pl.wall_pairs[: pl.nwall],
-                  "pairs/wall_hist": pl.wall_hist[: pl.nwall], "pairs/wall_ref": pl.wall_ref,
+                  "pairs/wall_hist": pl.wall_hist[: pl.nwall], "pairs/wall_ref_time": np.array(pl.wall_ref_time),
                   "time": np.array(self.time), "step": np.array(self.step),
                   "sort_step": np.array(self.sort_step)})
         if self.chunk_rows is not None:
@@ -143,14 +144,16 @@ class RunState:
                       skin=float(d["pairs/skin"]), builds=int(d["pairs/builds"]),
                       wall_pairs=wall_pairs.copy(), nwall=wall_pairs.shape[0],
                       wall_hist=np.asarray(d["pairs/wall_hist"], float).copy(),
-                      wall_ref=np.asarray(d["pairs/wall_ref"], float).copy())
+                      # (a checkpoint from before moving walls: they were planes at rest)
+                      wall_ref_time=float(d.get("pairs/wall_ref_time", d["time"])))
         return cls(particles=particles, pairs=pl,
                    time=float(d["time"]), step=int(d["step"]),
                    sort_step=int(d.get("sort_step", 0)),
                    chunk_rows=(np.asarray(d["chunk_rows"], np.int64).copy()
                                if "chunk_rows" in d else None),
-                   energy={k.split("/", 1)[1]: float(v) for k, v in d.items()
-                           if k.startswith("energy/")},
+                   energy=dict.fromkeys(ENERGY_KEYS, 0.0) | {
+                       k.split("/", 1)[1]: float(v) for k, v in d.items()
+                       if k.startswith("energy/")},
                    rng_state=json.loads(str(d["rng_state"])))
 
 
@@ -164,10 +167,15 @@ FLIGHT_STEP_SKIN = 0.125
 FILM_BAND_MARGIN = 4.0
 FLIGHT_REBUILD_MARGIN = 0.5
 
-ENERGY_KEYS = ("dashpot_dissipation", "lubrication_dissipation", "friction_dissipation")
+#: Integrated over the run from each evaluation's diagnostics: the contacts' and films' losses
+#: and the work the walls' prescribed motion does on the particles [J].
+ENERGY_KEYS = ("dashpot_dissipation", "lubrication_dissipation", "friction_dissipation",
+               "wall_work")
 #: Diagnostic: the part of the films' booked loss [J] that the next step's opening half kick
 #: will realise (``film.film_pass``); the energy series leave it out (``analysis.energy``).
 LUBRICATION_AHEAD = "lubrication_dissipation_ahead"
+#: Diagnostic: likewise the part of the walls' booked work [J] still ahead.
+WALL_WORK_AHEAD = "wall_work_ahead"
 
 
 def automatic_time_step(particles: ParticleState, walls: Walls, tables: ContactTables,
@@ -195,6 +203,7 @@ def automatic_time_step(particles: ParticleState, walls: Walls, tables: ContactT
 #: (``coupling/``: how checkpoints before the providers' own keys stored a fluid grid's).
 PROVIDER_PREFIXES = ("providers/", "coupling/")
 DIAGNOSTICS_KEY = "diagnostics"
+WALL_LOAD_KEY = "wall_load"  # the last evaluation's load on each wall body
 
 
 def provider_arrays(providers) -> dict:
@@ -235,7 +244,7 @@ class Simulation:
         self.system = system
         self.state = state
         self.observers = list(observers or [])
-        self.diagnostics = dict.fromkeys(DIAG_NAMES, 0.0)
+        self.diagnostics = dict.fromkeys((*DIAG_NAMES, "wall_work"), 0.0)
         self._box_len = system.domain.lengths()
         self._lo = system.domain.lo_array()
         # The contact loop for the models the tables use, with their ids in it.
@@ -261,6 +270,7 @@ class Simulation:
         d = self.state.to_dict()
         d.update(provider_arrays(self.system.providers))
         d[DIAGNOSTICS_KEY] = np.array(json.dumps(self.diagnostics))
+        d[WALL_LOAD_KEY] = self.wall_load
         return d
 
     @classmethod
@@ -268,11 +278,14 @@ class Simulation:
         """A simulation continuing from ``state_dict``'s arrays, on ``system`` built afresh
         from the same config."""
         state = RunState.from_dict({k: v for k, v in d.items()
-                                    if not k.startswith(PROVIDER_PREFIXES) and k != DIAGNOSTICS_KEY})
+                                    if not k.startswith(PROVIDER_PREFIXES)
+                                    and k not in (DIAGNOSTICS_KEY, WALL_LOAD_KEY)})
         load_provider_arrays(system.providers, d)
         sim = cls(system, state)
         if DIAGNOSTICS_KEY in d:
             sim.diagnostics.update(json.loads(str(np.asarray(d[DIAGNOSTICS_KEY]))))
+        if WALL_LOAD_KEY in d:
+            sim.wall_load = np.array(d[WALL_LOAD_KEY], float)
         return sim
 
     # -- set-up helpers ------------------------------------------------------------------
@@ -282,8 +295,11 @@ class Simulation:
         self._fbuf = np.zeros((nchunks, p.n, 3))
         self._tbuf = np.zeros((nchunks, p.n, 3))
         self._diag = np.zeros((nchunks, NDIAG)) if self.system.track_energy else None
+        self._wall_load = np.zeros((nchunks, self.system.walls.bodies, WALL_LOAD))
+        #: (nb, WALL_LOAD) the last evaluation's load on each wall body (``forces.WALL_LOAD``)
+        self.wall_load = np.zeros((self.system.walls.bodies, WALL_LOAD))
         if self._diag is None:  # the diagnostics and the energy terms read NaN
-            self.diagnostics = dict.fromkeys(DIAG_NAMES, math.nan)
+            self.diagnostics = dict.fromkeys((*DIAG_NAMES, "wall_work"), math.nan)
             self.state.energy.update(dict.fromkeys(ENERGY_KEYS, math.nan))
         self._has_film = self.system.has_film
         self._shell_max = float(self.system.tables.gap_range.max(initial=0.0))
@@ -297,6 +313,8 @@ class Simulation:
         self._no_body = np.zeros(3)
         self._params = self.system.tables.flat_params  # views: edits to the tables show
         self._film_params = self.system.tables.flat_film_params
+        self._wall_speed = self.system.walls.max_speed()
+        self._has_mesh = bool(np.any(self.system.walls.kind == TRIANGLE))
 
     def _film_lists(self, pl: PairList):
         """Arrays for the contact loop's lists of entries near a film's band, as long as the
@@ -341,9 +359,10 @@ class Simulation:
     def _rebuild(self, old_ids=None, rebalance: bool = False):
         p, w = self.state.particles, self.system.walls
         health.check_finite(self)  # a NaN must not reach the cell binning
+        at = w.at(self.state.time)
         self.state.pairs.build(p.x, p.radius, p.type, p.id, self.system.tables.gap_range,
-                               self._lo, self._box_len, w.points_at(self.state.time), w.normal,
-                               w.type, old_ids=old_ids)
+                               self._lo, self._box_len, at, w.type, self.state.time,
+                               old_ids=old_ids)
         self._set_chunks(rebalance)
 
     def rebuild_neighbors(self):
@@ -356,20 +375,19 @@ class Simulation:
             self._rebuild()
 
     # -- the step ------------------------------------------------------------------------
-    def compute_forces(self, v, omega, kick: float = 0.0, wall_points=None):
+    def compute_forces(self, v, omega, kick: float = 0.0, walls_now=None):
         """Total force and torque at the current positions, given velocities, into the state;
         then, if ``kick`` [s] is not 0, the closing kick in the same pass: the state's v and
         omega, which must then hold the predictor that ``integrate.advance`` left (and v and
         omega be those arrays), become v + kick (F - F_old)/m and omega + kick (T - T_old)/I,
         F_old and T_old being the state's force and torque on entry (velocity Verlet:
-        ``lubdem.integrate``). ``wall_points``: the walls' points at the current time, if at
-        hand."""
+        ``lubdem.integrate``). ``walls_now``: the walls at the current time
+        (``Walls.at``), if at hand."""
         s, st = self.state, self.system
         p = s.particles
         w = st.walls
         pl = s.pairs
-        if wall_points is None:
-            wall_points = w.points_at(s.time)
+        at = w.at(s.time) if walls_now is None else walls_now
         # Contacts always see system.dt: free-flight steps have no listed pairs.
         # Body forces go into the first chunk buffer (zero between evaluations, or holding the
         # gravity the last sum left in each row's owner chunk), contacts add to the buffers,
@@ -383,12 +401,17 @@ class Simulation:
             prov.add(p, v, omega, s.time, self._fbuf[0, :, : p.dim], self._tbuf[0])
         listed, wall_listed = self._film_lists(pl)
         band = self._film_band
-        self._kernels.contact_forces(p.x, v, omega, p.radius, p.mass, p.type, pl.pairs, self._chunks,
-                       pl.wall_pairs, self._wall_chunks, wall_points, w.normal,
-                       w.velocity, w.type, self._model_ids, self._params,
-                       st.tables.gap_range, self._box_len, st.dt, pl.hist, pl.wall_hist,
-                       self._fbuf, self._tbuf, self._diag, listed, wall_listed,
-                       self._film_count, -band, self._shell_max + band)
+        load = self._wall_load
+        if load.shape[1]:
+            load.fill(0.0)
+        self._kernels.contact_forces(p.x, v, omega, p.radius, p.mass, p.type, pl.pairs,
+                                     self._chunks, pl.wall_pairs, self._wall_chunks, at.kind,
+                                     at.geom, at.topo, at.vstart, at.vtris, self._has_mesh,
+                                     w.body, w.type, at.velocity, at.omega, at.center,
+                                     self._model_ids, self._params, st.tables.gap_range,
+                                     self._box_len, st.dt, pl.hist, pl.wall_hist, self._fbuf,
+                                     self._tbuf, load, self._diag, listed, wall_listed,
+                                     self._film_count, -band, self._shell_max + band)
         # The sum pass resets the buffers to the next evaluation's m g of a gravity provider
         # listed first: the same numbers as adding it to zeros, without a pass.
         first = st.providers[0] if st.providers else None
@@ -404,8 +427,10 @@ class Simulation:
         if self._has_film:  # the films see every other force of the step (lubdem.film)
             _, drift, loss, ahead = film_pass(p.x, p.v, p.force, p.mass, p.radius, p.type,
                                        pl.pairs, pl.npairs, pl.hist, pl.wall_pairs, pl.nwall,
-                                       pl.wall_hist, wall_points, w.normal, w.velocity,
-                                       w.type, st.tables.film, self._film_params,
+                                       pl.wall_hist, at.kind, at.geom, at.topo, at.vstart,
+                                       at.vtris, w.body, w.type,
+                                       at.velocity, at.omega, at.center, self._wall_speed,
+                                       load[0], st.tables.film, self._film_params,
                                        st.tables.gap_range, self._box_len, st.dt, kick,
                                        listed, wall_listed, self._film_count, self._chunks,
                                        self._wall_chunks, band, self._mass_min,
@@ -413,10 +438,16 @@ class Simulation:
             # The next evaluation flags gaps within a margin of FILM_BAND_MARGIN times this
             # drift (a wider band only visits more entries; a drift beyond it visits all).
             self._film_band = FILM_BAND_MARGIN * drift
+        if load.shape[1]:
+            self.wall_load = load.sum(axis=0)
         if self._diag is not None:  # (without, they stay NaN: _alloc)
             d = self._diag.sum(axis=0)
             for k, name in enumerate(DIAG_NAMES):
                 self.diagnostics[name] = float(d[k])
+            # The walls' power over this kick interval, as the films' loss (lubdem.film).
+            power = float(self.wall_load[:, -1].sum()) if load.shape[1] else 0.0
+            self.diagnostics["wall_work"] = power * st.dt if kick != 0.0 else 0.0
+            self.diagnostics[WALL_WORK_AHEAD] = 0.5 * st.dt * power
             if self._has_film and kick != 0.0:  # the films' loss over this kick
                 self.diagnostics["lubrication_dissipation"] += loss
                 self.diagnostics[LUBRICATION_AHEAD] = ahead
@@ -430,7 +461,7 @@ class Simulation:
         p = s.particles
         a = np.abs(p.force).max(initial=0.0) / p.mass.min(initial=np.inf) if p.n else 0.0
         speed = (float(np.abs(p.v).max(initial=0.0)) + a * st.flight_dt) * math.sqrt(st.dim)
-        speed += float(np.linalg.norm(st.walls.velocity, axis=1).max(initial=0.0))
+        speed += self._wall_speed
         if speed == 0.0:
             return st.flight_dt
         return float(max(st.dt, min(st.flight_dt, FLIGHT_STEP_SKIN * s.pairs.skin / speed)))
@@ -451,11 +482,10 @@ class Simulation:
         s.time = s.time + dt if st.flight_dt else (s.step + 1) * dt
         s.step += 1
         w = st.walls
-        wall_points = w.points_at(s.time)
-        if s.pairs.needs_rebuild(disp2, wall_points, w.normal,
+        if s.pairs.needs_rebuild(disp2, w.shift(s.pairs.wall_ref_time, s.time),
                                  FLIGHT_REBUILD_MARGIN if flight else 1.0):
             self.rebuild_neighbors()
-        self.compute_forces(p.v, p.omega, kick=half, wall_points=wall_points)
+        self.compute_forces(p.v, p.omega, kick=half, walls_now=w.at(s.time))
         if self._diag is not None:  # work of providers that book it at v(t_n+1)
             for prov in st.providers:
                 if hasattr(prov, "book_work"):

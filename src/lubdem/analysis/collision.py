@@ -27,9 +27,11 @@ class CollisionMonitor:
         p = s.particles
         if self.wall is not None:
             w = sim.system.walls
-            nrm = w.normal[self.wall, : p.dim]
-            dist = float((p.x[0] - w.points_at(s.time)[self.wall, : p.dim]) @ nrm)
-            vn = float(-(p.v[0] - w.velocity[self.wall, : p.dim]) @ nrm)
+            dist, normal = w.contacts(s.time, p.x[:1])
+            dist, n = float(dist[0, self.wall]), normal[0, self.wall]
+            q = p.x[0] + dist * n[: p.dim]
+            wv = w.point_velocity(s.time, int(w.body[self.wall]), q)
+            vn = float((p.v[0] - wv[: p.dim]) @ n[: p.dim])
             return dist - p.radius[0], vn, s.time
         i, j = self.pair
         dx = p.x[j] - p.x[i]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lubdem.simulation import LUBRICATION_AHEAD
+from lubdem.simulation import LUBRICATION_AHEAD, WALL_WORK_AHEAD
 from lubdem.state import ParticleState
 
 
@@ -31,6 +31,7 @@ def energy_row(sim) -> dict[str, float]:
     # the part that the next step's opening half kick realises is taken off, so that the
     # row balances the energies at t exactly.
     row["lubrication_dissipation"] -= sim.diagnostics.get(LUBRICATION_AHEAD, 0.0)
+    row["wall_work"] -= sim.diagnostics.get(WALL_WORK_AHEAD, 0.0)
     for prov in sim.system.providers:  # work of non-contact forces that book it [J]
         ahead = getattr(prov, "work_ahead", {})
         row.update({k: float(v) - ahead.get(k, 0.0) for k, v in getattr(prov, "work",
@@ -40,7 +41,7 @@ def energy_row(sim) -> dict[str, float]:
 
 #: Terms of the energy budget (physics.md sec. 8), as keys of ``energy_budget``'s result.
 BUDGET_TERMS = ("kinetic", "potential", "elastic", "drag_work", "pressure_work",
-                "lubrication_dissipation", "dashpot_dissipation", "friction_dissipation",
+                "wall_work", "lubrication_dissipation", "dashpot_dissipation", "friction_dissipation",
                 "outlet_energy")
 #: What ``energy_budget`` adds about how well the budget closes.
 BUDGET_RESIDUALS = ("residual", "relative_residual", "smallest_dissipation_term",
@@ -50,7 +51,8 @@ BUDGET_RESIDUALS = ("residual", "relative_residual", "smallest_dissipation_term"
 def energy_budget(start: dict, end: dict, outlet_energy: float = 0.0) -> dict[str, float]:
     """The energy budget between two ``energy_row`` rows [J]:
 
-        dKE + dPE + dE_elastic = W_drag + W_pressure - D_lub - D_dashpot - D_friction - E_out
+        dKE + dPE + dE_elastic = W_drag + W_pressure + W_wall - D_lub - D_dashpot - D_friction
+                                 - E_out
 
     KE is translational plus rotational; ``outlet_energy`` E_out the kinetic plus potential
     energy of the particles removed in between. Returns the changes and works (keys
@@ -67,13 +69,15 @@ def energy_budget(start: dict, end: dict, outlet_energy: float = 0.0) -> dict[st
         "elastic": delta("elastic_energy"),
         "drag_work": delta("drag_work"),
         "pressure_work": delta("pressure_work"),
+        "wall_work": delta("wall_work"),
         "lubrication_dissipation": delta("lubrication_dissipation"),
         "dashpot_dissipation": delta("dashpot_dissipation"),
         "friction_dissipation": delta("friction_dissipation"),
         "outlet_energy": float(outlet_energy),
     }
     left = terms["kinetic"] + terms["potential"] + terms["elastic"]
-    right = (terms["drag_work"] + terms["pressure_work"] - terms["lubrication_dissipation"]
+    right = (terms["drag_work"] + terms["pressure_work"] + terms["wall_work"]
+             - terms["lubrication_dissipation"]
              - terms["dashpot_dissipation"] - terms["friction_dissipation"]
              - terms["outlet_energy"])
     scale = sum(abs(v) for v in terms.values())

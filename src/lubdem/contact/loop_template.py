@@ -19,8 +19,10 @@ from lubdem.forces import (_CX, _CY, _CZ, _DVX, _DVY, _DVZ, _DX, _DY, _DZ, _EEL,
                            _FX, _FY, _FZ, _LI, _LJ, _MI, _MJ, _OIX, _OIY, _OIZ, _OJX, _OJY,
                            _OJZ, _OK, _REACH2, _RI, _RJ, _WGAP, _WH, _WL, _WM, _WNX, _WNY,
                            _WNZ, _WR, _WVN, _WVTX, _WVTY, _WVTZ, BLOCK, FMA, Scatter,
-                           add_to_row, block_d2, block_kinematics, block_wall_kinematics,
-                           entry_types, force_and_lever_cross, loop_geometry)
+                           add_to_row, add_wall_load, block_d2, block_kinematics,
+                           block_wall_kinematics, carry_mesh_history, entry_types,
+                           force_and_lever_cross, loop_geometry)
+from lubdem.walls.geometry import wall_contact, wall_point_velocity
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
@@ -113,9 +115,11 @@ def add_energies(sums, res):
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=FMA)
 def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pairs,
-                   wall_chunk_start, wall_point, wall_normal, wall_velocity, wall_type, model,
-                   params, gap_range, box_len, dt, hist, wall_hist, fbuf, tbuf, diag,
-                   film_list, wall_film_list, film_count, film_low, film_high):
+                   wall_chunk_start, wall_kind, wall_geom, wall_topo, wall_vstart, wall_vtris,
+                   has_mesh, wall_body, wall_type,
+                   body_velocity, body_omega, body_center, model, params, gap_range, box_len,
+                   dt, hist, wall_hist, fbuf, tbuf, wall_load, diag, film_list,
+                   wall_film_list, film_count, film_low, film_high):
     """Accumulate contact forces into fbuf/tbuf (nchunks, n, 3) and diagnostics (nchunks,
     NDIAG; the lubrication term 0: the film pass books it).
 
@@ -134,8 +138,12 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
 
     x, v (n, dim); omega (n, 3); radius, mass (n,); ptype (n,); pairs (cap, 2) with
     chunk_start (nchunks + 1,) the pair ranges of each chunk; wall_pairs (capw, 2) the
-    (particle, wall) candidates with wall_chunk_start; walls as (w, 3) arrays at the current
-    time; model (nt, nt) the solid model's id, gap_range (nt, nt) and params
+    (particle, wall element) candidates with wall_chunk_start; the elements (kinds, rows
+    (ne, NG), meshes' topology, bodies, material types; ``has_mesh``: whether any is a mesh
+    triangle) and their bodies' velocities, angular velocities and centres (nb, 3) at the
+    current time (``walls.WallsAt``); wall_load (nchunks, nb,
+    ``WALL_LOAD``) gets the force and torque on each body and the power it delivers
+    (``forces.add_wall_load``); model (nt, nt) the solid model's id, gap_range (nt, nt) and params
     (nt * nt, PARAM_SLOTS) per pair type (row ti * nt + tj); box_len (3,) periodic lengths; dt [s];
     hist (cap, HIST_SIZE) pair history; wall_hist (capw, HIST_SIZE) particle-wall history
     (the law's slots, written back; the film's last slot set to 0 for the film pass).
@@ -253,7 +261,13 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
         if film_list.shape[0]:
             film_count[c, 0] = films
             films = 0
-        # Wall candidates of this chunk's particles, in blocks likewise.
+        # Wall candidates of this chunk's particles, in blocks likewise; a contact that has
+        # passed from one mesh triangle to the next takes its history along first.
+        if has_mesh:
+            carry_mesh_history(x, radius, ptype, wall_pairs, wall_chunk_start[c],
+                               wall_chunk_start[c + 1], wall_kind, wall_geom, wall_topo,
+                               wall_vstart, wall_vtris, wall_body, wall_type, gap_range,
+                               wall_hist, wall_hist.shape[1] - 1)
         for k0 in range(wall_chunk_start[c], wall_chunk_start[c + 1], BLOCK):
             m = min(BLOCK, wall_chunk_start[c + 1] - k0)
             uniform = True
@@ -264,18 +278,17 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 w = np.uintp(wall_pairs[kw, 1])
                 ti = np.uintp(ptype[i])
                 tw = np.uintp(wall_type[w])
-                px = x[i, 0] - wall_point[w, 0]
-                py = x[i, 1] - wall_point[w, 1]
-                pz = x[i, zc] * zf - wall_point[w, 2]
-                dist = px * wall_normal[w, 0] + py * wall_normal[w, 1] + pz * wall_normal[w, 2]
-                nx = -wall_normal[w, 0]
-                ny = -wall_normal[w, 1]
-                nz = -wall_normal[w, 2]
-                l = dist
-                rvx = v[i, 0] - wall_velocity[w, 0] + l * (omega[i, 1] * nz - omega[i, 2] * ny)
-                rvy = v[i, 1] - wall_velocity[w, 1] + l * (omega[i, 2] * nx - omega[i, 0] * nz)
-                rvz = (v[i, zc] * zf - wall_velocity[w, 2]
-                       + l * (omega[i, 0] * ny - omega[i, 1] * nx))
+                xi, yi, zi = x[i, 0], x[i, 1], x[i, zc] * zf
+                dist, nx, ny, nz = wall_contact(wall_kind[w], wall_geom, wall_topo, wall_vstart,
+                                                wall_vtris, w, xi, yi, zi,
+                                                radius[i] + gap_range[ti, tw])
+                l = dist if dist != np.inf else 0.0  # (no contact: keep the sums finite)
+                wvx, wvy, wvz = wall_point_velocity(wall_body[w], body_velocity, body_omega,
+                                                    body_center, xi + l * nx, yi + l * ny,
+                                                    zi + l * nz)
+                rvx = v[i, 0] - wvx + l * (omega[i, 1] * nz - omega[i, 2] * ny)
+                rvy = v[i, 1] - wvy + l * (omega[i, 2] * nx - omega[i, 0] * nz)
+                rvz = v[i, zc] * zf - wvz + l * (omega[i, 0] * ny - omega[i, 1] * nx)
                 vn = rvx * nx + rvy * ny + rvz * nz
                 S[_WH * BLOCK + b] = dist - radius[i]
                 S[_WNX * BLOCK + b] = nx
@@ -317,6 +330,10 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 tb[i, 0] += l * cx
                 tb[i, 1] += l * cy
                 tb[i, 2] += l * cz
+                add_wall_load(wall_load[c], wall_body[wall_pairs[kw, 1]], body_velocity,
+                              body_omega, body_center, x[i, 0] + l * S[_WNX * BLOCK + b],
+                              x[i, 1] + l * S[_WNY * BLOCK + b],
+                              x[i, zc] * zf + l * S[_WNZ * BLOCK + b], fx, fy, fz)
         if wall_film_list.shape[0]:
             film_count[c, 1] = films
         if diag is not None:  # (the films' loss is the film pass's: lubdem.film)

@@ -30,7 +30,7 @@ import numpy as np
 
 from lubdem.io.files import RESERVE_OVERHEAD, reserve, write_h5_atomic, writing
 
-__all__ = ["RunFile", "read_series", "read_frame", "read_fluid_frame", "frame_count",
+__all__ = ["RunFile", "read_series", "read_walls", "read_frame", "read_fluid_frame", "frame_count",
            "read_config_text"]
 
 _SCALAR_TYPES = (bool, int, float, str, np.bool_, np.integer, np.floating)
@@ -103,8 +103,10 @@ class RunFile:
         version: str,
         seed: int,
         attrs: Mapping[str, Any] | None = None,
+        walls: Mapping[str, np.ndarray] | None = None,
     ) -> "RunFile":
-        """Create (truncate) ``path`` with root attributes and the ``/config`` text."""
+        """Create (truncate) ``path`` with root attributes, the ``/config`` text and the
+        walls' arrays in ``/walls`` (``Walls.to_arrays``: what draws them at any time)."""
         def fill(f: h5py.File) -> None:
             f.attrs["lubdem_version"] = str(version)
             f.attrs["seed"] = int(seed)
@@ -112,6 +114,10 @@ class RunFile:
             for key, val in (attrs or {}).items():
                 f.attrs[key] = val
             f.create_dataset("config", data=config_text, dtype=h5py.string_dtype("utf-8"))
+            group = f.create_group("walls")
+            for key, val in (walls or {}).items():
+                dtype = h5py.string_dtype("utf-8") if val.dtype == object else None
+                group.create_dataset(key, data=val, dtype=dtype)
 
         write_h5_atomic(path, fill)
         return cls(path)
@@ -240,6 +246,14 @@ def read_frame(path: str | os.PathLike, k: int) -> tuple[float, dict[str, np.nda
             raise IndexError(f"frame {k} out of range ({n} frames)")
         group = f["frames"][f"{k % n:06d}"]
         return float(group.attrs["time"]), {name: ds[()] for name, ds in group.items()}
+
+
+def read_walls(path: str | os.PathLike) -> dict[str, np.ndarray]:
+    """The ``/walls`` arrays (``Walls.from_arrays``); empty for a run without walls or from
+    before walls were kept."""
+    with h5py.File(path, "r") as f:
+        group = f.get("walls")
+        return {k: group[k][()] for k in group} if group is not None else {}
 
 
 def read_config_text(path: str | os.PathLike) -> str:

@@ -1,5 +1,5 @@
-"""ParaView-readable output: particle ``.vtp`` PolyData frames, fluid-grid ``.vtr`` rectilinear
-grids, and ``.pvd`` indexes.
+"""ParaView-readable output: particle and wall-surface ``.vtp`` PolyData frames, fluid-grid
+``.vtr`` rectilinear grids, and ``.pvd`` indexes.
 
 The ``.vtp`` files are written with pyevtk's low-level :class:`pyevtk.vtk.VtkFile`
 API using raw binary *appended* data (native byte order, UInt64 block headers).
@@ -20,7 +20,7 @@ from pyevtk.vtk import VtkFile, VtkPolyData, np_to_vtk
 
 from lubdem.io.files import replace_atomic, writing
 
-__all__ = ["write_particles_vtp", "write_grid_vtr", "PvdIndex"]
+__all__ = ["write_particles_vtp", "write_surface_vtp", "write_grid_vtr", "PvdIndex"]
 
 
 def _as_vtk_array(a: np.ndarray, name: str, n: int) -> np.ndarray:
@@ -61,6 +61,25 @@ def write_particles_vtp(
 
     Returns the final :class:`pathlib.Path`. Works for n = 0.
     """
+    n = np.asarray(positions).shape[0]
+    return _write_vtp(path, positions, "Verts", np.arange(n, dtype=np.int64),
+                      np.arange(1, n + 1, dtype=np.int64), point_data or {}, {})
+
+
+def write_surface_vtp(path: str | os.PathLike, points: np.ndarray, triangles: np.ndarray,
+                      cell_data: Mapping[str, np.ndarray] | None = None) -> Path:
+    """Write a triangulated surface as VTK PolyData: points (np, 3) [m], triangles (nt, 3)
+    point indices, cell_data name -> (nt,) or (nt, 3) per triangle. Works for nt = 0."""
+    tris = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1, 3)
+    nt = tris.shape[0]
+    return _write_vtp(path, points, "Polys", tris.ravel(),
+                      3 * np.arange(1, nt + 1, dtype=np.int64), {}, cell_data or {})
+
+
+def _write_vtp(path, positions, cells: str, conn: np.ndarray, offs: np.ndarray,
+               point_data: Mapping[str, np.ndarray], cell_data: Mapping[str, np.ndarray]) -> Path:
+    """A PolyData file of points and one kind of cells (``cells``: "Verts" or "Polys", given
+    by connectivity and end offsets), written to a temporary file and moved into place."""
     path = Path(path)
     if path.suffix != ".vtp":
         raise ValueError(f"path must end in '.vtp', got {path}")
@@ -68,10 +87,10 @@ def write_particles_vtp(
     if pos.ndim != 2 or pos.shape[1] not in (2, 3):
         raise ValueError(f"positions must have shape (n, 2) or (n, 3), got {pos.shape}")
     n = pos.shape[0]
+    ncells = offs.shape[0]
     pos = _as_vtk_array(pos, "positions", n)
-    data = {k: _as_vtk_array(v, k, n) for k, v in (point_data or {}).items()}
-    conn = np.arange(n, dtype=np.int64)  # each vertex cell holds one point
-    offs = np.arange(1, n + 1, dtype=np.int64)  # end index of each cell
+    pdata = {k: _as_vtk_array(v, k, n) for k, v in point_data.items()}
+    cdata = {k: _as_vtk_array(v, k, ncells) for k, v in cell_data.items()}
 
     with writing(path):  # (OSErrors name the file)
         base = path.parent / f".{path.stem}.{uuid.uuid4().hex}.tmp"
@@ -81,28 +100,33 @@ def write_particles_vtp(
 
         def header(name: str, a: np.ndarray) -> None:
             ncomp = 1 if a.ndim == 1 else a.shape[1]
-            w.addHeader(name, a.dtype.name, n, ncomp)
+            w.addHeader(name, a.dtype.name, a.shape[0], ncomp)
             blocks.append(a)
 
         try:
             w.openGrid()
             # strings: pyevtk's openPiece treats integer 0 as "not given"
-            w.openPiece(npoints=str(n), nverts=str(n))
+            counts = {"nverts": str(ncells)} if cells == "Verts" else {"npolys": str(ncells)}
+            w.openPiece(npoints=str(n), **counts)
             w.openData("Point")
-            for name, a in data.items():
+            for name, a in pdata.items():
                 header(name, a)
             w.closeData("Point")
+            w.openData("Cell")
+            for name, a in cdata.items():
+                header(name, a)
+            w.closeData("Cell")
             w.openElement("Points")
             header("points", pos)
             w.closeElement("Points")
-            w.openElement("Verts")
+            w.openElement(cells)
             header("connectivity", conn)
             header("offsets", offs)
-            w.closeElement("Verts")
+            w.closeElement(cells)
             w.closePiece()
             w.closeGrid()
             for a in blocks:
-                w.appendHeader(a.dtype.name, n, 1 if a.ndim == 1 else a.shape[1])
+                w.appendHeader(a.dtype.name, a.shape[0], 1 if a.ndim == 1 else a.shape[1])
                 w.xml.stream.write(a.tobytes(order="C"))  # interleaved xyz, as VTK expects
             w.save()
             os.replace(tmp, path)

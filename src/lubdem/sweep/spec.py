@@ -208,6 +208,12 @@ def parse_sweep(data: dict, base_dir: Path = Path("."), source: str = "") -> Swe
 
         base = {**base, "plugins": resolve_plugins(
             base["plugins"], base_dir if "base" in data else path.parent)}
+    folder = base_dir if "base" in data else path.parent
+    if isinstance(base.get("walls"), list):  # mesh files likewise
+        base = {**base, "walls": [
+            {**w, "file": str((folder / w["file"]).resolve())}
+            if isinstance(w, dict) and isinstance(w.get("file"), str) else w
+            for w in base["walls"]]}
     combine = head.get("combine", "product")
     if combine not in ("product", "zip"):
         raise ConfigError(f"sweep.combine = {combine!r}: allowed values are 'product', 'zip'")
