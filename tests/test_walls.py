@@ -3,6 +3,8 @@ against analytic results, the walls' loads and work, and their config errors."""
 
 import json
 import math
+import subprocess
+import sys
 import tomllib
 
 import numpy as np
@@ -306,3 +308,98 @@ def test_wall_loads_reach_the_series_and_the_summary(tmp_path):
     series = read_series(tmp_path / "run" / "run.h5")
     assert series["wall_plate_force_z"][-1] == pytest.approx(-m * G, rel=1e-3)
     assert {f"wall_plate_torque_{a}" for a in "xyz"} <= set(series)
+
+
+MOVING_WALLS = """
+[run]
+dim = 3
+duration = 0.06
+output_interval = 0.01
+series_interval = 0.002
+checkpoint_interval = 0.004
+seed = 2
+[domain]
+lo = [0.0, 0.0, 0.0]
+hi = [0.02, 0.02, 0.04]
+walls = true
+wall_material = "steel"
+[[materials]]
+name = "sand"
+density = 2650.0
+[[materials]]
+name = "steel"
+[contact]
+model = "kelvin_voigt"
+restitution = 0.5
+stiffness = 5e3
+friction = 0.5
+[[particles]]
+material = "sand"
+layout = "random"
+count = 150
+radius = 1e-3
+region_lo = [0.0, 0.0, 0.012]
+region_hi = [0.02, 0.02, 0.04]
+[[walls]]
+kind = "rectangle"
+name = "paddle"
+point = [0.01, 0.01, 0.006]
+normal = [1.0, 0.0, 0.0]
+extents = [0.012, 0.006]
+axis = [0.0, 1.0, 0.0]
+angular_velocity = [0.0, 0.0, 30.0]
+material = "steel"
+[[walls]]
+kind = "mesh"
+name = "ramp"
+file = "meshes/ramp.stl"
+scale = 1e-3
+offset = [0.0, 0.0, 0.01]
+velocity = [0.0, 0.0, -0.05]
+material = "steel"
+[[walls]]
+kind = "disc"
+name = "lid"
+point = [0.01, 0.01, 0.011]
+normal = [0.0, 0.0, 1.0]
+radius = 0.004
+remove_at = 0.03
+material = "steel"
+"""
+
+
+def _ramp_stl(path):
+    from stl import mesh as stl_mesh
+    v = np.array([[2.0, 2.0, 0.0], [18.0, 2.0, 0.0], [18.0, 18.0, 3.0], [2.0, 18.0, 3.0]])
+    data = np.zeros(2, dtype=stl_mesh.Mesh.dtype)
+    data["vectors"] = v[np.array([[0, 1, 2], [0, 2, 3]])]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    stl_mesh.Mesh(data).save(str(path))
+
+
+def test_a_killed_run_with_moving_walls_and_a_mesh_restarts_bitwise(tmp_path):
+    """A rotating paddle, a sinking mesh (an STL file named relative to the config) and a lid
+    taken out mid-run: SIGKILL after a checkpoint, restart from another folder, and the run
+    ends bitwise as the uninterrupted one, wall loads and walls.pvd included."""
+    import signal
+
+    from test_restart import assert_same_run, finish, lubdem, wait_for_checkpoint
+    (tmp_path / "case").mkdir()
+    (tmp_path / "case" / "run.toml").write_text(MOVING_WALLS)
+    _ramp_stl(tmp_path / "case" / "meshes" / "ramp.stl")
+    rc, err = finish(lubdem("run", tmp_path / "case" / "run.toml", "--out", tmp_path / "ref"))
+    assert rc == 0, err
+    out = tmp_path / "killed"
+    proc = lubdem("run", tmp_path / "case" / "run.toml", "--out", out)
+    wait_for_checkpoint(out, proc, min_step=3000)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done = subprocess.run([sys.executable, "-m", "lubdem.cli", "run", "--restart", str(out),
+                           "--quiet"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert_same_run(tmp_path / "ref", out)
+    assert (out / "walls.pvd").read_text() == (tmp_path / "ref" / "walls.pvd").read_text()
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["wall_forces"]) >= {"paddle", "ramp", "lid", "domain_loz"}
+    assert abs(summary["budget_wall_work"]) > 0.0

@@ -285,8 +285,17 @@ class Simulation:
         if DIAGNOSTICS_KEY in d:
             sim.diagnostics.update(json.loads(str(np.asarray(d[DIAGNOSTICS_KEY]))))
         if WALL_LOAD_KEY in d:
-            sim.wall_load = np.array(d[WALL_LOAD_KEY], float)
+            sim._wall_load_sum = np.array(d[WALL_LOAD_KEY], float)
         return sim
+
+    @property
+    def wall_load(self) -> np.ndarray:
+        """(nb, ``forces.WALL_LOAD``) the last evaluation's load on each wall body: the force
+        [N] and torque about its centre [N m] the particles exert on it, the power [W] it
+        delivers to them."""
+        if self._wall_load_sum is None:
+            self._wall_load_sum = self._wall_load.sum(axis=0)
+        return self._wall_load_sum
 
     # -- set-up helpers ------------------------------------------------------------------
     def _alloc(self):
@@ -296,8 +305,7 @@ class Simulation:
         self._tbuf = np.zeros((nchunks, p.n, 3))
         self._diag = np.zeros((nchunks, NDIAG)) if self.system.track_energy else None
         self._wall_load = np.zeros((nchunks, self.system.walls.bodies, WALL_LOAD))
-        #: (nb, WALL_LOAD) the last evaluation's load on each wall body (``forces.WALL_LOAD``)
-        self.wall_load = np.zeros((self.system.walls.bodies, WALL_LOAD))
+        self._wall_load_sum = None  # (wall_load: summed when asked for)
         if self._diag is None:  # the diagnostics and the energy terms read NaN
             self.diagnostics = dict.fromkeys((*DIAG_NAMES, "wall_work"), math.nan)
             self.state.energy.update(dict.fromkeys(ENERGY_KEYS, math.nan))
@@ -314,6 +322,7 @@ class Simulation:
         self._params = self.system.tables.flat_params  # views: edits to the tables show
         self._film_params = self.system.tables.flat_film_params
         self._wall_speed = self.system.walls.max_speed()
+        self._walls_move = bool(self.system.walls.moving.any())
         self._has_mesh = bool(np.any(self.system.walls.kind == TRIANGLE))
 
     def _film_lists(self, pl: PairList):
@@ -402,8 +411,6 @@ class Simulation:
         listed, wall_listed = self._film_lists(pl)
         band = self._film_band
         load = self._wall_load
-        if load.shape[1]:
-            load.fill(0.0)
         self._kernels.contact_forces(p.x, v, omega, p.radius, p.mass, p.type, pl.pairs,
                                      self._chunks, pl.wall_pairs, self._wall_chunks, at.kind,
                                      at.geom, at.topo, at.vstart, at.vtris, self._has_mesh,
@@ -438,14 +445,14 @@ class Simulation:
             # The next evaluation flags gaps within a margin of FILM_BAND_MARGIN times this
             # drift (a wider band only visits more entries; a drift beyond it visits all).
             self._film_band = FILM_BAND_MARGIN * drift
-        if load.shape[1]:
-            self.wall_load = load.sum(axis=0)
+        self._wall_load_sum = None
         if self._diag is not None:  # (without, they stay NaN: _alloc)
             d = self._diag.sum(axis=0)
             for k, name in enumerate(DIAG_NAMES):
                 self.diagnostics[name] = float(d[k])
-            # The walls' power over this kick interval, as the films' loss (lubdem.film).
-            power = float(self.wall_load[:, -1].sum()) if load.shape[1] else 0.0
+            # The walls' power over this kick interval, as the films' loss (lubdem.film);
+            # none from walls at rest.
+            power = float(self.wall_load[:, -1].sum()) if self._walls_move else 0.0
             self.diagnostics["wall_work"] = power * st.dt if kick != 0.0 else 0.0
             self.diagnostics[WALL_WORK_AHEAD] = 0.5 * st.dt * power
             if self._has_film and kick != 0.0:  # the films' loss over this kick

@@ -143,7 +143,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     triangle) and their bodies' velocities, angular velocities and centres (nb, 3) at the
     current time (``walls.WallsAt``); wall_load (nchunks, nb,
     ``WALL_LOAD``) gets the force and torque on each body and the power it delivers
-    (``forces.add_wall_load``); model (nt, nt) the solid model's id, gap_range (nt, nt) and params
+    (``forces.add_wall_load``), from zero; model (nt, nt) the solid model's id, gap_range (nt, nt) and params
     (nt * nt, PARAM_SLOTS) per pair type (row ti * nt + tj); box_len (3,) periodic lengths; dt [s];
     hist (cap, HIST_SIZE) pair history; wall_hist (capw, HIST_SIZE) particle-wall history
     (the law's slots, written back; the film's last slot set to 0 for the film pass).
@@ -164,6 +164,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     for c in prange(nchunks):
         fb = fbuf[c]
         tb = tbuf[c]
+        wall_load[c, :, :] = 0.0
         sums = (0.0, 0.0, 0.0)  # elastic energy, dashpot and friction losses of this chunk
         films = 0  # entries of this chunk near a film's band (film_list)
         # One flat table with rows BLOCK apart: the vectoriser then sees that its rows never

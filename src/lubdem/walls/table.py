@@ -85,6 +85,8 @@ class Walls:
     #: rotation moves it (0 where the rotation leaves it in place).
     reach: np.ndarray = field(default_factory=lambda: np.zeros(0))
     _static: WallsAt | None = field(default=None, repr=False)
+    #: (moving (nb,), static, speed bound [m/s]), derived once: the step asks each time
+    _motion_summary: tuple | None = field(default=None, repr=False)
 
     @property
     def count(self) -> int:
@@ -115,7 +117,7 @@ class Walls:
         self.center = np.vstack([self.center, center])
         self.remove_at = np.append(self.remove_at, remove_at)
         self.reach = np.append(self.reach, reach)
-        self._static = None
+        self._static = self._motion_summary = None
 
     def _motion(self, name, velocity, angular_velocity, center, point, remove_at):
         v = _vec3(velocity if velocity is not None else (0, 0, 0), "velocity", name)
@@ -280,23 +282,37 @@ class Walls:
         return cls(**{k: np.asarray(d[k]) for k in cls.ARRAYS}, names=names)
 
     # -- at a time -----------------------------------------------------------------------
+    def _summary(self) -> tuple:
+        if self._motion_summary is None:
+            moving = np.any(self.velocity != 0, axis=1) | np.any(self.omega != 0, axis=1)
+            speed = np.linalg.norm(self.velocity, axis=1) + np.linalg.norm(self.omega,
+                                                                           axis=1) * self.reach
+            static = not moving.any() and not np.isfinite(self.remove_at).any()
+            self._motion_summary = (moving, static, float(speed.max(initial=0.0)))
+        return self._motion_summary
+
     @property
     def moving(self) -> np.ndarray:
         """(nb,) whether each body moves (translates or rotates)."""
-        return np.any(self.velocity != 0, axis=1) | np.any(self.omega != 0, axis=1)
+        return self._summary()[0]
+
+    @property
+    def static(self) -> bool:
+        """Nothing moves and nothing is removed: ``at`` gives the same walls at any time."""
+        return self._summary()[1]
 
     def at(self, t: float) -> WallsAt:
-        """The elements and bodies at time t [s]."""
-        moving = self.moving
-        removing = np.isfinite(self.remove_at).any()
-        if not moving.any() and not removing:
+        """The elements and bodies at time t [s]. (Motion and removal are read once, at the
+        first call: set them before.)"""
+        moving, static, _ = self._summary()
+        if static:
             if self._static is None:
                 self._static = WallsAt(self.kind, self.ref, self.topo, self.vertex_start,
                                        self.vertex_triangles, self.velocity, self.omega,
                                        self.center)
             return self._static
         kind = self.kind
-        if removing:
+        if np.isfinite(self.remove_at).any():
             gone = self.remove_at[self.body] <= t
             if gone.any():
                 kind = np.where(gone, geo.REMOVED, kind).astype(np.int32)
@@ -334,12 +350,7 @@ class Walls:
 
     def shift(self, t0: float, t1: float) -> float:
         """Bound [m] on how far any wall's surface has moved between t0 and t1 [s]."""
-        if not self.bodies:
-            return 0.0
-        dt = abs(t1 - t0)
-        speed = np.linalg.norm(self.velocity, axis=1) + np.linalg.norm(self.omega, axis=1) \
-            * self.reach
-        return float(speed.max() * dt)
+        return self._summary()[2] * abs(t1 - t0)
 
     def max_speed(self) -> float:
         """The largest speed [m/s] at which any wall's surface moves."""
