@@ -18,9 +18,9 @@ The problem
     N grains (``--n``, default 4000) of r = 1 mm, density 2650 kg/m^3, on a simple cubic
     lattice of pitch 2.5 mm whose lowest layer lies 0.02 r above a square floor of side 0.2 m
     at z = 0 (6,400 sites a layer), periodic along x and y over the floor's extent, with
-    random velocities of 0.2 m/s rms: they hit the floor, bounce and collide at once; Kelvin-Voigt contacts (e = 0.5,
-    t_c = 1e-4 s, friction 0.5); dt = 2 us; gravity -9.81 m/s^2 along z. ``--steps`` steps
-    (default 3000) after ``--warmup`` (default 500).
+    random velocities of 0.2 m/s rms: they hit the floor, bounce and collide at once;
+    Kelvin-Voigt contacts (e = 0.5, t_c = 1e-4 s, friction 0.5); dt = 2 us; gravity
+    -9.81 m/s^2 along z. ``--steps`` steps (default 3000) after ``--warmup`` (default 500).
 
 Run: python benchmarks/mesh_walls.py [--n N] [--triangles T ...] [--steps S]
 """

@@ -100,11 +100,12 @@ def film_pass(x, v, force, mass, radius, ptype, pairs, npairs, hist, wall_pairs,
     ``wall_hist`` [N s], their forces J/dt into ``force`` [N] (their reactions on the walls
     into ``wall_load`` (nb, WALL_LOAD): ``forces.add_wall_load``) and, with ``kick`` [s] > 0,
     their closing half kick into v [m/s]; the walls as ``forces.contact_forces`` takes them,
-    ``wall_speed`` [m/s] the largest speed of a wall's surface; ``film`` (nt, nt) the film of each pair type
-    (``lubrication.NO_FILM``, ...) and ``film_params`` (nt * nt, FILM_ROW) its rows;
-    ``gap_range`` the type pairs' reach [m]; ``mass_min`` [kg] the lightest particle's mass (or
-    less); ``resistance_table`` the exact resistance's (``ContactTables.resistance_table``).
-    The contact loop has set every entry's film slot to 0 in this evaluation.
+    ``wall_speed`` [m/s] the largest speed of a wall's surface; ``film`` (nt, nt) the film of
+    each pair type (``lubrication.NO_FILM``, ...) and ``film_params`` (nt * nt, FILM_ROW) its
+    rows; ``gap_range`` the type pairs' reach [m]; ``mass_min`` [kg] the lightest particle's
+    mass (or less); ``resistance_table`` the exact resistance's
+    (``ContactTables.resistance_table``). The contact loop has set every entry's film slot to 0
+    in this evaluation.
 
     ``listed``/``wall_listed``: the entries the contact loop found with a gap in
     (-b, max h_0 + b), b = ``listed_band`` [m], chunk c's from ``chunk_start[c]`` and

@@ -122,7 +122,8 @@ class RunState:
                   "pairs/x_ref": pl.x_ref, "pairs/skin": np.array(pl.skin),
                   "pairs/builds": np.array(pl.builds),
                   "pairs/wall_pairs": pl.wall_pairs[: pl.nwall],
-                  "pairs/wall_hist": pl.wall_hist[: pl.nwall], "pairs/wall_ref_time": np.array(pl.wall_ref_time),
+                  "pairs/wall_hist": pl.wall_hist[: pl.nwall],
+                  "pairs/wall_ref_time": np.array(pl.wall_ref_time),
                   "time": np.array(self.time), "step": np.array(self.step),
                   "sort_step": np.array(self.sort_step)})
         if self.chunk_rows is not None:
@@ -169,8 +170,11 @@ FLIGHT_REBUILD_MARGIN = 0.5
 
 #: Integrated over the run from each evaluation's diagnostics: the contacts' and films' losses
 #: and the work the walls' prescribed motion does on the particles [J].
+WALL_WORK = "wall_work"
 ENERGY_KEYS = ("dashpot_dissipation", "lubrication_dissipation", "friction_dissipation",
-               "wall_work")
+               WALL_WORK)
+#: The diagnostics of one evaluation: the contact loop's, and the walls' work.
+DIAGNOSTICS = (*DIAG_NAMES, WALL_WORK)
 #: Diagnostic: the part of the films' booked loss [J] that the next step's opening half kick
 #: will realise (``film.film_pass``); the energy series leave it out (``analysis.energy``).
 LUBRICATION_AHEAD = "lubrication_dissipation_ahead"
@@ -244,7 +248,7 @@ class Simulation:
         self.system = system
         self.state = state
         self.observers = list(observers or [])
-        self.diagnostics = dict.fromkeys((*DIAG_NAMES, "wall_work"), 0.0)
+        self.diagnostics = dict.fromkeys(DIAGNOSTICS, 0.0)
         self._box_len = system.domain.lengths()
         self._lo = system.domain.lo_array()
         # The contact loop for the models the tables use, with their ids in it.
@@ -307,7 +311,7 @@ class Simulation:
         self._wall_load = np.zeros((nchunks, self.system.walls.bodies, WALL_LOAD))
         self._wall_load_sum = None  # (wall_load: summed when asked for)
         if self._diag is None:  # the diagnostics and the energy terms read NaN
-            self.diagnostics = dict.fromkeys((*DIAG_NAMES, "wall_work"), math.nan)
+            self.diagnostics = dict.fromkeys(DIAGNOSTICS, math.nan)
             self.state.energy.update(dict.fromkeys(ENERGY_KEYS, math.nan))
         self._has_film = self.system.has_film
         self._shell_max = float(self.system.tables.gap_range.max(initial=0.0))
@@ -453,7 +457,7 @@ class Simulation:
             # The walls' power over this kick interval, as the films' loss (lubdem.film);
             # none from walls at rest.
             power = float(self.wall_load[:, -1].sum()) if self._walls_move else 0.0
-            self.diagnostics["wall_work"] = power * st.dt if kick != 0.0 else 0.0
+            self.diagnostics[WALL_WORK] = power * st.dt if kick != 0.0 else 0.0
             self.diagnostics[WALL_WORK_AHEAD] = 0.5 * st.dt * power
             if self._has_film and kick != 0.0:  # the films' loss over this kick
                 self.diagnostics["lubrication_dissipation"] += loss

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lubdem.simulation import LUBRICATION_AHEAD, WALL_WORK_AHEAD
+from lubdem.simulation import LUBRICATION_AHEAD, WALL_WORK, WALL_WORK_AHEAD
 from lubdem.state import ParticleState
 
 
@@ -31,7 +31,7 @@ def energy_row(sim) -> dict[str, float]:
     # the part that the next step's opening half kick realises is taken off, so that the
     # row balances the energies at t exactly.
     row["lubrication_dissipation"] -= sim.diagnostics.get(LUBRICATION_AHEAD, 0.0)
-    row["wall_work"] -= sim.diagnostics.get(WALL_WORK_AHEAD, 0.0)
+    row[WALL_WORK] -= sim.diagnostics.get(WALL_WORK_AHEAD, 0.0)
     for prov in sim.system.providers:  # work of non-contact forces that book it [J]
         ahead = getattr(prov, "work_ahead", {})
         row.update({k: float(v) - ahead.get(k, 0.0) for k, v in getattr(prov, "work",
@@ -40,8 +40,8 @@ def energy_row(sim) -> dict[str, float]:
 
 
 #: Terms of the energy budget (physics.md sec. 8), as keys of ``energy_budget``'s result.
-BUDGET_TERMS = ("kinetic", "potential", "elastic", "drag_work", "pressure_work",
-                "wall_work", "lubrication_dissipation", "dashpot_dissipation", "friction_dissipation",
+BUDGET_TERMS = ("kinetic", "potential", "elastic", "drag_work", "pressure_work", "wall_work",
+                "lubrication_dissipation", "dashpot_dissipation", "friction_dissipation",
                 "outlet_energy")
 #: What ``energy_budget`` adds about how well the budget closes.
 BUDGET_RESIDUALS = ("residual", "relative_residual", "smallest_dissipation_term",

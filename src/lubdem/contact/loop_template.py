@@ -141,12 +141,12 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     (particle, wall element) candidates with wall_chunk_start; the elements (kinds, rows
     (ne, NG), meshes' topology, bodies, material types; ``has_mesh``: whether any is a mesh
     triangle) and their bodies' velocities, angular velocities and centres (nb, 3) at the
-    current time (``walls.WallsAt``); wall_load (nchunks, nb,
-    ``WALL_LOAD``) gets the force and torque on each body and the power it delivers
-    (``forces.add_wall_load``), from zero; model (nt, nt) the solid model's id, gap_range (nt, nt) and params
-    (nt * nt, PARAM_SLOTS) per pair type (row ti * nt + tj); box_len (3,) periodic lengths; dt [s];
-    hist (cap, HIST_SIZE) pair history; wall_hist (capw, HIST_SIZE) particle-wall history
-    (the law's slots, written back; the film's last slot set to 0 for the film pass).
+    current time (``walls.WallsAt``); wall_load (nchunks, nb, ``WALL_LOAD``) gets the force
+    and torque on each body and the power it delivers (``forces.add_wall_load``), from zero;
+    model (nt, nt) the solid model's id, gap_range (nt, nt) and params (nt * nt, PARAM_SLOTS)
+    per pair type (row ti * nt + tj); box_len (3,) periodic lengths; dt [s]; hist (cap,
+    HIST_SIZE) pair history; wall_hist (capw, HIST_SIZE) particle-wall history (the law's
+    slots, written back; the film's last slot set to 0 for the film pass).
 
     film_list (cap,) and wall_film_list (capw,), or empty where no model has a film: the
     entries whose gap h lies in (film_low, film_high) [m], listed by each chunk c from its

@@ -85,6 +85,8 @@ class Walls:
     #: rotation moves it (0 where the rotation leaves it in place).
     reach: np.ndarray = field(default_factory=lambda: np.zeros(0))
     _static: WallsAt | None = field(default=None, repr=False)
+    #: The element rows where moving bodies are now (``at`` updates them in place).
+    _placed: np.ndarray | None = field(default=None, repr=False)
     #: (moving (nb,), static, speed bound [m/s]), derived once: the step asks each time
     _motion_summary: tuple | None = field(default=None, repr=False)
 
@@ -117,7 +119,7 @@ class Walls:
         self.center = np.vstack([self.center, center])
         self.remove_at = np.append(self.remove_at, remove_at)
         self.reach = np.append(self.reach, reach)
-        self._static = self._motion_summary = None
+        self._static = self._motion_summary = self._placed = None
 
     def _motion(self, name, velocity, angular_velocity, center, point, remove_at):
         v = _vec3(velocity if velocity is not None else (0, 0, 0), "velocity", name)
@@ -303,7 +305,8 @@ class Walls:
 
     def at(self, t: float) -> WallsAt:
         """The elements and bodies at time t [s]. (Motion and removal are read once, at the
-        first call: set them before.)"""
+        first call: set them before. With moving walls the rows are one array updated in
+        place by each call: use them before asking for another time.)"""
         moving, static, _ = self._summary()
         if static:
             if self._static is None:
@@ -320,9 +323,10 @@ class Walls:
         center = self.center
         if moving.any():
             center = self.center + self.velocity * t
-            rot = np.stack([rotation(w, t) for w in self.omega]) if self.bodies else np.zeros(
-                (0, 3, 3))
-            geom = self.ref.copy()
+            rot = np.stack([rotation(w, t) for w in self.omega])
+            if self._placed is None:  # the rows of bodies at rest are copied once
+                self._placed = self.ref.copy()
+            geom = self._placed
             place_elements(self.ref, self.body, moving, rot, self.center, center, geom)
         return WallsAt(kind, geom, self.topo, self.vertex_start, self.vertex_triangles,
                        self.velocity, self.omega, center)
