@@ -310,62 +310,25 @@ def test_wall_loads_reach_the_series_and_the_summary(tmp_path):
     assert {f"wall_plate_torque_{a}" for a in "xyz"} <= set(series)
 
 
-MOVING_WALLS = """
-[run]
-dim = 3
-duration = 0.06
-output_interval = 0.01
-series_interval = 0.002
-checkpoint_interval = 0.004
-seed = 2
-[domain]
-lo = [0.0, 0.0, 0.0]
-hi = [0.02, 0.02, 0.04]
-walls = true
-wall_material = "steel"
-[[materials]]
-name = "sand"
-density = 2650.0
-[[materials]]
-name = "steel"
-[contact]
-model = "kelvin_voigt"
-restitution = 0.5
-stiffness = 5e3
-friction = 0.5
-[[particles]]
-material = "sand"
-layout = "random"
-count = 150
-radius = 1e-3
-region_lo = [0.0, 0.0, 0.012]
-region_hi = [0.02, 0.02, 0.04]
-[[walls]]
-kind = "rectangle"
-name = "paddle"
-point = [0.01, 0.01, 0.006]
-normal = [1.0, 0.0, 0.0]
-extents = [0.012, 0.006]
-axis = [0.0, 1.0, 0.0]
-angular_velocity = [0.0, 0.0, 30.0]
-material = "steel"
-[[walls]]
-kind = "mesh"
-name = "ramp"
-file = "meshes/ramp.stl"
-scale = 1e-3
-offset = [0.0, 0.0, 0.01]
-velocity = [0.0, 0.0, -0.05]
-material = "steel"
-[[walls]]
-kind = "disc"
-name = "lid"
-point = [0.01, 0.01, 0.011]
-normal = [0.0, 0.0, 1.0]
-radius = 0.004
-remove_at = 0.03
-material = "steel"
-"""
+def _moving_walls_config() -> str:
+    """test_restart's box of grains, shorter, with a rotating paddle, a sinking STL mesh and
+    a lid taken out mid-run."""
+    import tomli_w
+
+    from test_restart import CONFIG
+    data = tomllib.loads(CONFIG)
+    data["run"].update(duration=0.06, checkpoint_interval=0.004, seed=2, vtk=True)
+    data["particles"][0].update(count=150, region_lo=[0.0, 0.0, 0.012])
+    data["walls"] = [
+        {"kind": "rectangle", "name": "paddle", "point": [0.01, 0.01, 0.006],
+         "normal": [1.0, 0.0, 0.0], "extents": [0.012, 0.006], "axis": [0.0, 1.0, 0.0],
+         "angular_velocity": [0.0, 0.0, 30.0], "material": "steel"},
+        {"kind": "mesh", "name": "ramp", "file": "meshes/ramp.stl", "scale": 1e-3,
+         "offset": [0.0, 0.0, 0.01], "velocity": [0.0, 0.0, -0.05], "material": "steel"},
+        {"kind": "disc", "name": "lid", "point": [0.01, 0.01, 0.011],
+         "normal": [0.0, 0.0, 1.0], "radius": 0.004, "remove_at": 0.03, "material": "steel"},
+    ]
+    return tomli_w.dumps(data)
 
 
 def _ramp_stl(path):
@@ -385,7 +348,7 @@ def test_a_killed_run_with_moving_walls_and_a_mesh_restarts_bitwise(tmp_path):
 
     from test_restart import assert_same_run, finish, lubdem, wait_for_checkpoint
     (tmp_path / "case").mkdir()
-    (tmp_path / "case" / "run.toml").write_text(MOVING_WALLS)
+    (tmp_path / "case" / "run.toml").write_text(_moving_walls_config())
     _ramp_stl(tmp_path / "case" / "meshes" / "ramp.stl")
     rc, err = finish(lubdem("run", tmp_path / "case" / "run.toml", "--out", tmp_path / "ref"))
     assert rc == 0, err
