@@ -40,6 +40,10 @@ import math
 import numpy as np
 from numba import njit
 
+# The finite kinds' and the triangles' contacts are called from ``wall_contact``, not inlined:
+# inlined into every compiled contact loop, they made a fresh run's compile 2:44 min instead of
+# 1:26 (examples/collision.toml, an empty kernel cache; 1:05 before walls had kinds).
+
 PLANE, RECTANGLE, DISC, REVOLUTION, TRIANGLE, REMOVED = range(6)
 KIND_NAMES = ("plane", "rectangle", "disc", "revolution", "triangle", "removed")
 
@@ -77,7 +81,7 @@ def _towards(dx, dy, dz, fx, fy, fz):
     return dist, dx * inv, dy * inv, dz * inv
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _flat_contact(kind, g, e, px, py, pz):
     """``wall_contact`` of a rectangle or disc: over the face, the distance to its plane and
     the normal towards it; beyond the rim, the nearest rim point."""
@@ -105,7 +109,7 @@ def _flat_contact(kind, g, e, px, py, pz):
                     -side * nx, -side * ny, -side * nz)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _revolution_contact(g, e, px, py, pz):
     """``wall_contact`` of a cylinder or cone, in the half-plane through the axis and the
     centre: signed across the generatrix, the nearest end circle beyond it."""
@@ -202,7 +206,7 @@ def _yields(g, topo, e, other, dist, rank, px, py, pz):
     return abs(d2 - dist) <= eps and (f2 < rank or (f2 == rank and other < e))
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def mesh_contact(g, topo, vstart, vtris, e, px, py, pz, reach):
     """``wall_contact`` of triangle e of a mesh: its nearest point, unless that lies on an edge
     or a vertex that a neighbouring triangle touches as near (then that one's contact is the
