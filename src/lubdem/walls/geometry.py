@@ -45,7 +45,6 @@ from numba import njit
 # 1:26 (examples/collision.toml, an empty kernel cache; 1:05 before walls had kinds).
 
 PLANE, RECTANGLE, DISC, REVOLUTION, TRIANGLE, REMOVED = range(6)
-KIND_NAMES = ("plane", "rectangle", "disc", "revolution", "triangle", "removed")
 
 #: Slots of an element row: three points, four directions, then the scalars.
 P0, P1, P2, D0, D1, D2, D3, S0 = 0, 3, 6, 9, 12, 15, 18, 21

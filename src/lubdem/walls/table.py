@@ -298,11 +298,6 @@ class Walls:
         """(nb,) whether each body moves (translates or rotates)."""
         return self._summary()[0]
 
-    @property
-    def static(self) -> bool:
-        """Nothing moves and nothing is removed: ``at`` gives the same walls at any time."""
-        return self._summary()[1]
-
     def at(self, t: float) -> WallsAt:
         """The elements and bodies at time t [s]. (Motion and removal are read once, at the
         first call: set them before. With moving walls the rows are one array updated in
