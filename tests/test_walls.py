@@ -29,6 +29,7 @@ def _walls_of_each_kind() -> Walls:
     w.add_revolution([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.05, end_radius=0.3, length=0.4,
                      name="cone")
     w.add_revolution([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], 0.2, inside=False, name="rod")
+    w.add_disc([0.1, -0.1, 0.0], [1.0, 0.0, 0.5], 0.3, inner_radius=0.12, name="annulus")
     return w
 
 
@@ -43,7 +44,8 @@ def _surface_samples(w: Walls, e: int, n: int = 400_000) -> np.ndarray:
         return p + ((2 * u[:, :1] - 1) * s[0]) * d1 + ((2 * u[:, 1:] - 1) * s[1]) * v1
     if w.kind[e] == geo.DISC:
         v1 = np.cross(n0, d1)
-        r, t = s[0] * np.sqrt(u[:, :1]), 2 * np.pi * u[:, 1:]
+        r = np.sqrt(s[1] ** 2 + (s[0] ** 2 - s[1] ** 2) * u[:, :1])
+        t = 2 * np.pi * u[:, 1:]
         return p + r * np.cos(t) * d1 + r * np.sin(t) * v1
     # revolution: along the generatrix (finite stretch of an infinite one), all around
     lo, hi = (s[4], s[5]) if math.isfinite(s[4]) else (-2.0, 2.0)
@@ -85,6 +87,17 @@ def test_one_sided_kinds_sign_the_distance_and_two_sided_ones_do_not():
     assert dist[:, 1] == pytest.approx([-0.05, 0.05, -0.08])
     assert normal[0, 0] == pytest.approx([1, 0, 0]) and normal[1, 1] == pytest.approx([-1, 0, 0])
     assert dist[2, 2] == pytest.approx(0.01) and normal[2, 2] == pytest.approx([0, 0, 1])
+
+
+def test_an_annulus_is_touched_on_its_face_and_its_hole_s_rim_and_not_in_the_hole():
+    w = Walls()
+    w.add_disc([0, 0, 0], [0, 0, 1], 0.1, inner_radius=0.03, name="floor")
+    x = np.array([[0.05, 0.0, 0.01], [0.0, 0.02, 0.01], [0.0, 0.0, 0.04]])
+    dist, normal = w.contacts(0.0, x)
+    assert dist[0, 0] == pytest.approx(0.01) and normal[0, 0] == pytest.approx([0, 0, -1])
+    assert dist[1, 0] == pytest.approx(math.hypot(0.01, 0.01))  # to the rim at (0, 0.03, 0)
+    assert normal[1, 0] == pytest.approx([0, 1 / math.sqrt(2), -1 / math.sqrt(2)])
+    assert dist[2, 0] == pytest.approx(0.05)  # on the axis: 0.04 up, 0.03 across
 
 
 def test_a_removed_wall_is_never_touched():

@@ -272,7 +272,7 @@ def add_wall(walls: Walls, w, type: int, *, name: str, dim: int) -> None:
     elif w.kind == "rectangle":
         walls.add_rectangle(w.point, w.normal, w.extents, axis=w.axis, **motion)
     elif w.kind == "disc":
-        walls.add_disc(w.point, w.normal, w.radius, **motion)
+        walls.add_disc(w.point, w.normal, w.radius, inner_radius=w.inner_radius, **motion)
     elif w.kind == "cylinder":
         walls.add_revolution(w.point, w.axis, w.radius, length=w.length, inside=w.inside,
                              **motion)

@@ -279,12 +279,21 @@ class RectangleWallConfig(_WallBase):
 
 
 class DiscWallConfig(_WallBase):
-    """A finite plane disc, touched from either side (3D)."""
+    """A finite plane disc or annulus, touched from either side (3D)."""
 
     kind: Literal["disc"]
     point: Vec  # its centre [m]
     normal: Vec
     radius: PosFloat  # [m]
+    #: [m]; above 0 the disc is an annulus, a plate with a round hole (a silo's floor)
+    inner_radius: Annotated[float, Field(ge=0)] = 0.0
+
+    @model_validator(mode="after")
+    def _hole(self):
+        if self.inner_radius >= self.radius:
+            raise ValueError(f"inner_radius {self.inner_radius} m must be below radius "
+                             f"{self.radius} m")
+        return self
 
 
 class CylinderWallConfig(_WallBase):
@@ -443,7 +452,53 @@ class SedimentTransportConfig(_Strict):
         return self
 
 
-AnyScenario = Annotated[Union[ScenarioConfig, DropTestConfig, SedimentTransportConfig],
+class HopperDischargeConfig(_Strict):
+    """Grains drain from a silo or hopper through its orifice (``lubdem.scenarios.hopper``).
+
+    Build the silo from [[walls]] and fill it from [[particles]]; the wall named ``plug``
+    closes the orifice until its ``remove_at``. Heights are measured against gravity."""
+
+    kind: Literal["hopper_discharge"]
+    plug: str  # the wall that closes the orifice; its remove_at [s] opens it
+    orifice_diameter: PosFloat  # [m], for Beverloo's law
+    outlet_height: float  # height of the orifice's plane [m]
+    #: grains whose centre falls this far below the outlet are counted and removed [m];
+    #: default the orifice's diameter
+    sink_depth: PosFloat | None = None
+    #: the discharged mass is fit by a line between these fractions of the mass at opening
+    fit_range: Annotated[list[Annotated[float, Field(gt=0, lt=1)]],
+                         Field(min_length=2, max_length=2)] = [0.05, 0.25]
+    #: the box [m] in which the bed's bulk density is measured as the orifice opens (inside
+    #: the bed, clear of its walls and free surface)
+    packing_lo: Vec
+    packing_hi: Vec
+    sample_interval: PosFloat = 2e-3  # time between counts (and removals) [s]
+
+    @model_validator(mode="after")
+    def _check(self):
+        if not self.fit_range[0] < self.fit_range[1]:
+            raise ValueError(f"fit_range {self.fit_range} must be [low, high]")
+        if len(self.packing_lo) != len(self.packing_hi) or any(
+                a >= b for a, b in zip(self.packing_lo, self.packing_hi)):
+            raise ValueError(f"packing box {self.packing_lo} .. {self.packing_hi} must have "
+                             "lo < hi on every axis")
+        return self
+
+
+class RotatingDrumConfig(_Strict):
+    """A bed in a turning drum and its dynamic angle of repose (``lubdem.scenarios.drum``).
+
+    The drum is the [[walls]] cylinder named ``drum``, turning about its own axis
+    (``angular_velocity``); fill it from [[particles]]."""
+
+    kind: Literal["rotating_drum"]
+    drum: str  # the turning cylinder's name
+    measure_from: Annotated[float, Field(ge=0)]  # [s], once the bed's motion is steady
+    sample_interval: PosFloat = 0.01  # time between samples of the angle [s]
+
+
+AnyScenario = Annotated[Union[ScenarioConfig, DropTestConfig, SedimentTransportConfig,
+                              HopperDischargeConfig, RotatingDrumConfig],
                         Field(discriminator="kind")]
 
 #: Scenarios that build their own particles (and, for the channel, domain, walls and grid).
@@ -521,6 +576,23 @@ class Config(_Strict):
                 raise ValueError(f"scenario: material '{sc.material}' needs a density")
         elif not self.particles:
             raise ValueError("missing [[particles]]: give at least one particle group")
+        if self.scenario.kind == "hopper_discharge":
+            sc = self.scenario
+            plug = next((w for w in self.walls if w.name == sc.plug), None)
+            if plug is None or getattr(plug, "remove_at", None) is None:
+                raise ValueError(f"scenario.plug: no wall named '{sc.plug}' with a remove_at "
+                                 "[s] (the time the orifice opens)")
+            if len(sc.packing_lo) != dim:
+                raise ValueError(f"scenario.packing_lo/hi need {dim} components")
+        if self.scenario.kind == "rotating_drum":
+            sc = self.scenario
+            drum = next((w for w in self.walls if w.name == sc.drum), None)
+            if drum is None or drum.kind != "cylinder" or drum.angular_velocity is None:
+                raise ValueError(f"scenario.drum: no cylinder named '{sc.drum}' with an "
+                                 "angular_velocity [rad/s]")
+            if sc.measure_from >= self.run.duration:
+                raise ValueError(f"scenario.measure_from = {sc.measure_from} s must come "
+                                 f"before the run's end (run.duration = {self.run.duration} s)")
         for k, g in enumerate(self.particles):
             need(g.material, f"particles[{k}].material")
             if next(m for m in self.materials if m.name == g.material).density is None:

@@ -152,7 +152,7 @@ class StillFluid:
 
     def with_added_mass(self, mass: np.ndarray, radius: np.ndarray) -> np.ndarray:
         """Inertial mass [kg]: m + C_a rho_f (4/3) pi r^3."""
-        return mass + self.added_mass * self.density * 4.0 / 3.0 * np.pi * radius**3
+        return mass + added_mass(radius, self.added_mass, self.density)
 
     def relaxation_time(self, mass: np.ndarray, radius: np.ndarray) -> float:
         """Shortest Stokes relaxation time m / (6 pi mu r) [s] (an upper bound on the drag's
@@ -160,6 +160,12 @@ class StillFluid:
         if not self.drag or mass.size == 0:
             return math.inf
         return float(np.min(mass / (6.0 * math.pi * self.viscosity * radius)))
+
+
+def added_mass(radius, coefficient: float, fluid_density: float):
+    """The fluid's added mass C_a rho_f (4/3) pi r^3 [kg] of spheres of ``radius`` [m], which
+    the particles' mass column carries beside their own (``StillFluid.with_added_mass``)."""
+    return coefficient * fluid_density * 4.0 / 3.0 * np.pi * np.asarray(radius) ** 3
 
 
 def terminal_velocity(diameter: float, rho_p: float, rho_f: float, mu: float,

@@ -11,13 +11,17 @@ from __future__ import annotations
 
 from lubdem.scenarios.collision import CollisionScenario
 from lubdem.scenarios.drop_test import DropTestScenario
+from lubdem.scenarios.drum import RotatingDrumScenario
 from lubdem.scenarios.granular import GranularScenario
+from lubdem.scenarios.hopper import HopperDischargeScenario
 from lubdem.scenarios.sediment import SedimentScenario
 from lubdem.scenarios.settling import SettlingScenario
 
 SCENARIOS = {"granular": GranularScenario, "collision": CollisionScenario,
              "drop_test": DropTestScenario, "settling": SettlingScenario,
-             "sediment_transport": SedimentScenario}
+             "sediment_transport": SedimentScenario,
+             "hopper_discharge": HopperDischargeScenario,
+             "rotating_drum": RotatingDrumScenario}
 
 
 def get(kind: str):

@@ -30,12 +30,11 @@ import math
 import numpy as np
 
 from lubdem.analysis.clumps import ClumpTracker
-from lubdem.analysis.energy import (BUDGET_RESIDUALS, BUDGET_TERMS, energy_budget, energy_row,
-                                   potential_energy)
+from lubdem.analysis.energy import BUDGET_RESIDUALS, BUDGET_TERMS, energy_budget, energy_row
 from lubdem.coupling import terminal_velocity
 from lubdem.coupling.drag import drag_closure, particle_coefficient
 from lubdem.coupling.porosity import MIN_POROSITY
-from lubdem.scenarios.base import Checkpointed
+from lubdem.scenarios.base import Checkpointed, remove_through_outlet
 from lubdem.state import kinetic_energies
 
 #: Grains are removed when their centre passes this many radii before the outlet face.
@@ -154,7 +153,6 @@ class SedimentScenario(Checkpointed):
         self.x_out = sc.channel_length - OUTLET_MARGIN * sc.radius
         self.gap = sc.clump_gap if sc.clump_gap is not None else CLUMP_GAP_RATIO * sc.radius
         self.sample_interval = sc.sample_interval
-        self.g = np.asarray(sim.system.gravity, float)
         self.sim = sim
         p = sim.state.particles
         self.n0 = int(p.n)
@@ -193,12 +191,10 @@ class SedimentScenario(Checkpointed):
         self.cumulative_rotational_ke += dt * er / self.n0
         out = p.x[:, 0] > self.x_out
         if out.any():
-            leaving = p.take(out)
-            ke = sum(leaving.kinetic_energy())
-            pe = potential_energy(leaving, self.g)
-            self.outlet_kinetic_energy += ke
-            self.outlet_energy += ke + pe
-            self.outlet_count += sim.remove_particles(out)
+            gone = remove_through_outlet(sim, out)
+            self.outlet_kinetic_energy += gone.kinetic_energy
+            self.outlet_energy += gone.energy
+            self.outlet_count += gone.count
         if t >= self.next_sample * (1.0 - 1e-12):
             self.suspended_clump_time += self.sample_interval * \
                 self.clump_summary["clumps_suspended"]

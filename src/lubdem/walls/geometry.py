@@ -15,7 +15,8 @@ discs, finite cylinders, cones and mesh triangles) the distance to the nearest p
 - ``PLANE``: P0 a point, D0 the unit normal into the particles' side.
 - ``RECTANGLE``: P0 the centre, D0 the unit normal, D1 the unit in-plane axis of the first
   extent; S0, S1 the half extents along D1 and D0 x D1 [m].
-- ``DISC``: P0 the centre, D0 the unit normal; S0 the radius [m].
+- ``DISC``: P0 the centre, D0 the unit normal, D1 a unit in-plane axis; S0 the radius, S1
+  the inner radius (0 for a full disc; an annulus, a plate with a round hole, otherwise) [m].
 - ``REVOLUTION`` (cylinders and cones): P0 the axis point where the surface starts, D0 the unit
   axis; the surface is the generatrix swept about the axis, a segment in the (axial a, radial
   rho) half-plane from (S0, S1) along the unit direction (S2, S3) for t in [S4, S5]
@@ -97,9 +98,12 @@ def _flat_contact(kind, g, e, px, py, pz):
         over = qu == cu and qv == cv
     else:
         rho = math.sqrt(cu * cu + cv * cv)
-        over = rho <= g[e, S0]
-        scale = 1.0 if over else g[e, S0] / rho
-        qu, qv = cu * scale, cv * scale
+        q = min(max(rho, g[e, S0 + 1]), g[e, S0])
+        over = q == rho
+        if rho > 0.0:
+            qu, qv = cu * (q / rho), cv * (q / rho)
+        else:  # on an annulus' axis: every point of its inner rim is nearest; take one
+            qu, qv = q, 0.0
     side = 1.0 if s >= 0.0 else -1.0  # the normal points from the particle's side
     if over:
         return abs(s), -side * nx, -side * ny, -side * nz

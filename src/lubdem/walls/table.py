@@ -187,13 +187,17 @@ class Walls:
         self._add_body(name, [geo.RECTANGLE], row, type=type, velocity=v, angular_velocity=w,
                        center=c, remove_at=t_off, reach=reach)
 
-    def add_disc(self, point, normal, radius, *, velocity=None, angular_velocity=None,
-                 center=None, remove_at=None, type: int = 0, name: str = "") -> None:
-        """A two-sided disc of ``radius`` [m] centred on ``point`` [m]."""
+    def add_disc(self, point, normal, radius, *, inner_radius: float = 0.0, velocity=None,
+                 angular_velocity=None, center=None, remove_at=None, type: int = 0,
+                 name: str = "") -> None:
+        """A two-sided disc of ``radius`` [m] centred on ``point`` [m]; with an
+        ``inner_radius`` [m], an annulus (a plate with a round hole: a silo's floor)."""
         name = name or f"wall{self.bodies}"
         p, n = _vec3(point, "point", name), _unit(normal, "normal", name)
         if not (radius > 0 and math.isfinite(radius)):
             raise ValueError(f"wall '{name}': radius must be > 0 [m]")
+        if not 0.0 <= inner_radius < radius:
+            raise ValueError(f"wall '{name}': inner_radius must be >= 0 and below radius [m]")
         v, w, c, t_off = self._motion(name, velocity, angular_velocity, center, p, remove_at)
         spins_in_place = _parallel(w, n) and _on_line(c, p, n, radius)
         reach = 0.0 if not np.any(w) or spins_in_place else np.linalg.norm(p - c) + radius
@@ -201,7 +205,7 @@ class Walls:
         row[geo.P0:geo.P0 + 3], row[geo.D0:geo.D0 + 3] = p, n
         row[geo.D1:geo.D1 + 3] = np.cross(n, (1.0, 0.0, 0.0) if abs(n[0]) < 0.9 else (0, 1, 0))
         row[geo.D1:geo.D1 + 3] /= np.linalg.norm(row[geo.D1:geo.D1 + 3])
-        row[geo.S0] = radius
+        row[geo.S0], row[geo.S0 + 1] = radius, inner_radius
         self._add_body(name, [geo.DISC], row, type=type, velocity=v, angular_velocity=w,
                        center=c, remove_at=t_off, reach=reach)
 

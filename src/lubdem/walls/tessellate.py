@@ -78,7 +78,7 @@ def _element(kind: int, g: np.ndarray, lo: np.ndarray, hi: np.ndarray, dim: int)
     if kind == geo.RECTANGLE:
         return _quad(p, d1, np.cross(n, d1), s[0], s[1])
     if kind == geo.DISC:
-        return _fan(p, d1, np.cross(n, d1), s[0])
+        return _fan(p, d1, np.cross(n, d1), s[0]) if s[1] == 0.0 else _band(p, p, s[1], s[0], n)
     if kind == geo.TRIANGLE:
         return np.array([g[geo.P0:geo.P0 + 3], g[geo.P1:geo.P1 + 3], g[geo.P2:geo.P2 + 3]]), \
             np.array([[0, 1, 2]])

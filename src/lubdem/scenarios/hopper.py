@@ -1,0 +1,158 @@
+"""Discharge of a silo or hopper through its orifice, against Beverloo's law.
+
+The config builds the silo from walls and fills it; the wall named ``plug`` closes the orifice
+until its ``remove_at``. As it opens, the bed's bulk density rho_b is measured in the box
+``packing_lo``..``packing_hi`` (the mass of the grains whose centres lie in it over its
+volume) and the mass in the run M0 is taken. Every ``sample_interval`` the grains whose centre
+has fallen ``sink_depth`` below the outlet plane are counted as discharged and removed, their
+energy booked as the budget's ``outlet_energy``. The discharged mass m(t) is fit by least
+squares with a line while it lies within ``fit_range`` (fractions of M0): its slope is
+``discharge_rate`` [kg/s], and the slopes over the lower and upper half of that range show
+whether the flow was steady. The run ends once m(t) leaves the range.
+
+Beverloo's law for a flat-bottomed silo (Beverloo, Leniger & van de Velde 1961; Nedderman,
+"Statics and kinematics of granular materials", 1992, ch. 10):
+
+    W = C rho_b sqrt(g) (D - k d)^(5/2),   C = 0.58, k = 1.4 in 3D,
+
+with D the orifice's diameter and d the grains' mean diameter, is ``beverloo_rate``;
+``beverloo_ratio`` is the measured rate over it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lubdem.analysis.energy import BUDGET_RESIDUALS, BUDGET_TERMS, energy_budget, energy_row
+from lubdem.coupling.still_fluid import added_mass
+from lubdem.scenarios.base import Checkpointed, accumulate, remove_through_outlet
+
+#: Beverloo's discharge coefficient and empty-annulus factor (3D, flat-bottomed silo).
+BEVERLOO_C = 0.58
+BEVERLOO_K = 1.4
+
+
+def beverloo_rate(bulk_density: float, g: float, orifice: float, grain: float) -> float:
+    """Beverloo's mass flow rate [kg/s] through a round orifice of diameter ``orifice`` [m]
+    for grains of diameter ``grain`` [m] at ``bulk_density`` [kg/m^3] under gravity ``g``
+    [m/s^2]; 0 where the orifice is narrower than k d."""
+    return BEVERLOO_C * bulk_density * math.sqrt(g) * max(orifice - BEVERLOO_K * grain, 0.0) ** 2.5
+
+
+def _slope(sums) -> float | None:
+    """Least-squares slope of m against t from the sums (n, St, Sm, Stt, Stm)."""
+    n, st, sm, stt, stm = sums
+    den = n * stt - st * st
+    return (n * stm - st * sm) / den if n >= 3 and den > 0.0 else None
+
+
+class HopperDischargeScenario(Checkpointed):
+    CHECKPOINT = ("open_time", "opened", "mass_open", "bulk_density", "grain_diameter",
+                  "kinetic_energy_open", "discharged_mass", "grains_discharged", "outlet_energy", "next_sample",
+                  "fit_sums", "lower_sums", "upper_sums", "done", "start_row")
+
+    def __init__(self, sim, cfg):
+        sc = cfg.scenario
+        self.sim = sim
+        g = np.asarray(sim.system.gravity, float)
+        self.g = float(np.linalg.norm(g))
+        if self.g == 0.0:
+            raise ValueError("scenario 'hopper_discharge' needs gravity")
+        self.up = -g / self.g
+        self.orifice = sc.orifice_diameter
+        self.sink = sc.outlet_height - (sc.sink_depth if sc.sink_depth is not None
+                                        else sc.orifice_diameter)
+        self.fit_range = tuple(sc.fit_range)
+        self.packing_lo, self.packing_hi = np.asarray(sc.packing_lo), np.asarray(sc.packing_hi)
+        self.sample_interval = sc.sample_interval
+        self.open_time = next(w.remove_at for w in cfg.walls if w.name == sc.plug)
+        f = cfg.fluid
+        self.added = (f.added_mass, f.density) if f is not None else (0.0, 0.0)
+        self.opened = False
+        self.mass_open = self.bulk_density = self.grain_diameter = None
+        self.kinetic_energy_open = None
+        self.discharged_mass = 0.0
+        self.grains_discharged = 0
+        self.outlet_energy = 0.0
+        self.next_sample = self.open_time
+        self.fit_sums = self.lower_sums = self.upper_sums = (0, 0.0, 0.0, 0.0, 0.0)
+        self.done = False
+        self.start_row = energy_row(sim)
+
+    def load_state_dict(self, state: dict) -> None:
+        super().load_state_dict(state)
+        self.start_row = dict(self.start_row)
+
+    # -- per step -------------------------------------------------------------------------
+    def observe(self, sim) -> None:
+        t = sim.state.time
+        if t < self.next_sample * (1.0 - 1e-12):
+            return
+        self.next_sample = t + self.sample_interval
+        p = sim.state.particles
+        if not self.opened:
+            self._open(p)
+        out = (p.x @ self.up) < self.sink
+        self.discharged_mass += float(self.own_mass(p)[out].sum())
+        gone = remove_through_outlet(sim, out)
+        self.grains_discharged += gone.count
+        self.outlet_energy += gone.energy
+        fraction = self.discharged_mass / self.mass_open
+        lo, hi = self.fit_range
+        if fraction > hi:
+            self.done = True
+        elif fraction >= lo:
+            sample = (1, t, self.discharged_mass, t * t, t * self.discharged_mass)
+            self.fit_sums = accumulate(self.fit_sums, sample)
+            if fraction < 0.5 * (lo + hi):
+                self.lower_sums = accumulate(self.lower_sums, sample)
+            else:
+                self.upper_sums = accumulate(self.upper_sums, sample)
+
+    def own_mass(self, p) -> np.ndarray:
+        """The grains' own mass [kg] (the mass column also carries any added mass)."""
+        return p.mass - added_mass(p.radius, *self.added)
+
+    def _open(self, p) -> None:
+        """The bed as the orifice opens: its mass, bulk density, mean grain diameter and kinetic
+        energy (how still it was)."""
+        self.opened = True
+        mass = self.own_mass(p)
+        self.mass_open = float(mass.sum())
+        inside = np.all((p.x >= self.packing_lo) & (p.x <= self.packing_hi), axis=1)
+        self.bulk_density = float(mass[inside].sum() / np.prod(self.packing_hi -
+                                                                self.packing_lo))
+        self.grain_diameter = float(2.0 * p.radius.mean())
+        self.kinetic_energy_open = float(sum(p.kinetic_energy()))
+
+    # -- outputs --------------------------------------------------------------------------
+    def series_row(self, sim) -> dict:
+        return {"discharged_mass": self.discharged_mass,
+                "grains_discharged": float(self.grains_discharged)}
+
+    def summary(self) -> dict:
+        rate = _slope(self.fit_sums)
+        theory = (beverloo_rate(self.bulk_density, self.g, self.orifice, self.grain_diameter)
+                  if self.opened else None)
+        budget = energy_budget(self.start_row, energy_row(self.sim), self.outlet_energy)
+        return {
+            "discharge_rate": rate,
+            "discharge_rate_lower_half": _slope(self.lower_sums),
+            "discharge_rate_upper_half": _slope(self.upper_sums),
+            "fit_samples": int(self.fit_sums[0]),
+            "reached_fit_end": bool(self.done),
+            "beverloo_rate": theory,
+            "beverloo_ratio": rate / theory if rate is not None and theory else None,
+            "bulk_density": self.bulk_density,
+            "grain_diameter": self.grain_diameter,
+            "orifice_diameter": self.orifice,
+            "open_time": self.open_time,
+            "mass_at_opening": self.mass_open,
+            "kinetic_energy_at_opening": self.kinetic_energy_open,
+            "discharged_mass": self.discharged_mass,
+            "grains_discharged": self.grains_discharged,
+            "grains_left": int(self.sim.state.particles.n),
+            **{f"budget_{k}": budget[k] for k in (*BUDGET_TERMS, *BUDGET_RESIDUALS)},
+        }

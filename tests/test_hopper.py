@@ -1,0 +1,103 @@
+"""Silo discharge (``scenarios.hopper``): every grain booked, the rate fit as the series
+shows it, the walls carrying the bed before the orifice opens, and Beverloo's law (slow)."""
+
+import json
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+import tomli_w
+
+from lubdem import runner
+from lubdem.config import ConfigError, parse_config
+from lubdem.io.h5 import read_series
+
+EXAMPLE = Path(__file__).parents[1] / "examples" / "hopper_discharge.toml"
+G = 9.81
+
+
+def silo(width: float, count: int, orifice: float, *, fill_height: float, open_at: float,
+         margin: float = 8e-3) -> dict:
+    """The example's silo (beads of d = 2 mm) at another ``width`` [m], bead ``count``,
+    ``orifice`` diameter [m], release region height [m] and opening time [s]; the packing
+    box ``margin`` [m] inside the settled bed (its depth from count and a solid fraction of
+    0.6)."""
+    data = tomllib.loads(EXAMPLE.read_text())
+    walls = {w["name"]: w for w in data["walls"]}
+    walls["x_hi"]["point"][0] = walls["y_hi"]["point"][1] = width
+    for name in ("floor", "plug"):
+        walls[name]["point"][:2] = [width / 2, width / 2]
+    walls["floor"]["radius"] = width
+    walls["floor"]["inner_radius"] = walls["plug"]["radius"] = orifice / 2
+    walls["plug"]["remove_at"] = open_at
+    data["particles"][0].update(count=count, region_hi=[width, width, fill_height])
+    depth = count * 4 / 3 * math.pi * 1e-3 ** 3 / (0.6 * width ** 2)
+    sc = data["scenario"]
+    sc.update(orifice_diameter=orifice, packing_lo=[margin] * 3,
+              packing_hi=[width - margin, width - margin, depth - margin])
+    return data
+
+
+def _run(data: dict, out: Path) -> dict:
+    text = tomli_w.dumps(data)
+    runner.run_config(parse_config(tomllib.loads(text)), out, config_text=text, progress=False)
+    return json.loads((out / "summary.json").read_text())
+
+
+def test_a_small_silo_books_every_grain_fits_the_series_and_closes_its_budget(tmp_path):
+    """600 beads in a 20 mm silo, orifice 8 mm (4 d): what left plus what is left is the mass
+    at opening; the rate is the slope of the series' discharged mass over the fit range
+    (to 5 %: the series samples it more coarsely); the energy budget closes on the energy the
+    removed grains carried out; before the orifice opens the walls carry the bed's weight."""
+    data = silo(0.02, 600, 0.008, fill_height=0.03, open_at=0.25, margin=3e-3)
+    data["run"].update(duration=1.0, threads=1, series_interval=0.01, vtk=False)
+    summary = _run(data, tmp_path / "run")
+    m0 = summary["mass_at_opening"]
+    assert summary["reached_fit_end"] and summary["fit_samples"] > 20
+    left = 600 - summary["grains_discharged"]
+    assert summary["grains_left"] == left
+    mass = 2500.0 * 4 / 3 * math.pi * 1e-9  # (the mean of r^3 over radius_range, below)
+    mean_r3 = ((1.1e-3 ** 4 - 0.9e-3 ** 4) / (4 * 0.2e-3)) / 1e-9
+    assert m0 == pytest.approx(600 * mass * mean_r3, rel=0.05)
+    series = read_series(tmp_path / "run" / "run.h5")
+    t, out = series["time"], series["discharged_mass"]
+    assert out[-1] == pytest.approx(summary["discharged_mass"], rel=1e-12)
+    window = (out >= 0.05 * m0) & (out <= 0.25 * m0)
+    assert window.sum() >= 5
+    slope = np.polyfit(t[window], out[window], 1)[0]
+    assert summary["discharge_rate"] == pytest.approx(slope, rel=0.05)
+    assert summary["discharge_rate"] > 0
+    assert abs(summary["budget_residual_over_smallest_dissipation"]) < 0.02
+    assert summary["budget_outlet_energy"] != 0.0
+    before = np.searchsorted(t, 0.25) - 1  # the last row with the plug in
+    walls = [k[5:-8] for k in series if k.startswith("wall_") and k.endswith("_force_z")]
+    carried = sum(series[f"wall_{w}_force_z"][before] for w in walls)
+    assert carried == pytest.approx(-m0 * G, rel=0.02)
+    # at rest: less kinetic energy than a thousandth of lifting the bed by a bead's diameter
+    assert summary["kinetic_energy_at_opening"] < 1e-3 * m0 * G * 2e-3
+
+
+def test_a_plug_that_never_opens_is_refused_in_one_line():
+    data = tomllib.loads(EXAMPLE.read_text())
+    del next(w for w in data["walls"] if w["name"] == "plug")["remove_at"]
+    with pytest.raises((ConfigError, ValueError)) as err:
+        parse_config(data)
+    assert "no wall named 'plug' with a remove_at" in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("orifice_d", [6, 7, 8])
+def test_discharge_follows_beverloo_at_three_orifices(tmp_path, orifice_d):
+    """The example's silo (24 d wide, about 19 000 beads) at D = 6, 7 and 8 d: the measured
+    rate within 15 % of Beverloo's (C = 0.58, k = 1.4, rho_b measured in the bed), steady
+    (the lower and upper halves of the fit range agree to 10 %)."""
+    data = silo(0.048, 19000, orifice_d * 2e-3, fill_height=0.16, open_at=0.5)
+    data["run"]["vtk"] = False
+    summary = _run(data, tmp_path / "run")
+    assert summary["reached_fit_end"]
+    assert summary["beverloo_ratio"] == pytest.approx(1.0, abs=0.15)
+    lower, upper = summary["discharge_rate_lower_half"], summary["discharge_rate_upper_half"]
+    assert lower == pytest.approx(upper, rel=0.10)
