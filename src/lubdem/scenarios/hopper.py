@@ -50,8 +50,9 @@ def _slope(sums) -> float | None:
 
 class HopperDischargeScenario(Checkpointed):
     CHECKPOINT = ("open_time", "opened", "mass_open", "bulk_density", "grain_diameter",
-                  "kinetic_energy_open", "discharged_mass", "grains_discharged", "outlet_energy", "next_sample",
-                  "fit_sums", "lower_sums", "upper_sums", "done", "start_row")
+                  "kinetic_energy_open", "discharged_mass", "grains_discharged",
+                  "outlet_energy", "next_sample", "fit_sums", "lower_sums", "upper_sums",
+                  "done", "start_row")
 
     def __init__(self, sim, cfg):
         sc = cfg.scenario
