@@ -45,6 +45,9 @@ def test_no_room_and_a_region_too_small_are_one_line_errors():
     with pytest.raises(ValueError, match="could not place particle .* enlarge the region"):
         random_positions(np.full(3000, 1e-3), [0, 0, 0], [0.01, 0.01, 0.01],
                          np.random.default_rng(0))
+    with pytest.raises(ValueError, match="needs a finite region"):
+        random_positions(np.full(3, 1e-3), [0, 0, 0], [np.inf, 0.01, 0.01],
+                         np.random.default_rng(0))
     with pytest.raises(ValueError, match="smaller than a particle"):
         random_positions(np.full(3, 1e-3), [0, 0, 0], [1e-3, 0.01, 0.01],
                          np.random.default_rng(0))

@@ -35,6 +35,9 @@ def random_positions(radii: np.ndarray, lo, hi, rng: np.random.Generator,
     lo = np.asarray(lo, float)
     hi = np.asarray(hi, float)
     radii = np.asarray(radii, float)
+    if not np.all(np.isfinite(hi - lo)):
+        raise ValueError(f"random placement needs a finite region, got {lo.tolist()} - "
+                         f"{hi.tolist()}")
     out, failed, too_small = _sequential_addition(radii, lo, hi, rng, max_tries)
     if too_small:
         raise ValueError(f"region {lo.tolist()} - {hi.tolist()} is smaller than a particle")
