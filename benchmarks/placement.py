@@ -13,18 +13,7 @@ import time
 import numpy as np
 
 from lubdem.placement import random_positions
-
-
-def brute_force(radii, lo, hi, rng, max_tries=2000):
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    out = np.zeros((radii.size, lo.size))
-    for k, r in enumerate(radii):
-        for _ in range(max_tries):
-            p = rng.uniform(lo + r, hi - r)
-            if np.all(np.sum((out[:k] - p) ** 2, axis=1) >= (radii[:k] + r) ** 2):
-                out[k] = p
-                break
-    return out
+from lubdem.testing import placement_reference
 
 
 def main() -> None:
@@ -43,7 +32,7 @@ def main() -> None:
         brute = float("nan")
         if n <= args.brute_max:
             t0 = time.perf_counter()
-            brute_force(radii, [0, 0, 0], hi, np.random.default_rng(2))
+            placement_reference(radii, [0, 0, 0], hi, np.random.default_rng(2))
             brute = time.perf_counter() - t0
         print(f"{n:>6} {hi[2]:>10.4f} {grid:>9.3f} {brute:>15.2f}")
 

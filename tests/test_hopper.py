@@ -47,8 +47,8 @@ def _run(data: dict, out: Path) -> dict:
 
 
 def test_a_small_silo_books_every_grain_fits_the_series_and_closes_its_budget(tmp_path):
-    """600 beads in a 20 mm silo, orifice 8 mm (4 d): what left plus what is left is the mass
-    at opening; the rate is the slope of the series' discharged mass over the fit range
+    """600 beads in a 20 mm silo, orifice 8 mm (4 d): every bead is either discharged or
+    left, and the mass at opening is the beads' mass; the rate is the slope of the series' discharged mass over the fit range
     (to 5 %: the series samples it more coarsely); the energy budget closes on the energy the
     removed grains carried out; before the orifice opens the walls carry the bed's weight."""
     data = silo(0.02, 600, 0.008, fill_height=0.03, open_at=0.25, margin=3e-3)

@@ -5,21 +5,7 @@ import numpy as np
 import pytest
 
 from lubdem.placement import random_positions
-
-
-def _brute_force(radii, lo, hi, rng, max_tries=2000):
-    """Random sequential addition checking each trial against every sphere placed so far."""
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    out = np.zeros((radii.size, lo.size))
-    for k, r in enumerate(radii):
-        for _ in range(max_tries):
-            p = rng.uniform(lo + r, hi - r)
-            if np.all(np.sum((out[:k] - p) ** 2, axis=1) >= (radii[:k] + r) ** 2):
-                out[k] = p
-                break
-        else:
-            raise AssertionError("the reference found no room")
-    return out
+from lubdem.testing import placement_reference
 
 
 @pytest.mark.parametrize("radius_range, lo, hi, n", [
@@ -32,7 +18,7 @@ def test_the_grid_places_what_checking_every_sphere_places(radius_range, lo, hi,
     radii = np.random.default_rng(1).uniform(*radius_range, n)
     rng_a, rng_b = np.random.default_rng(7), np.random.default_rng(7)
     x = random_positions(radii, lo, hi, rng_a)
-    assert np.array_equal(x, _brute_force(radii, lo, hi, rng_b))
+    assert np.array_equal(x, placement_reference(radii, lo, hi, rng_b))
     assert rng_a.random() == rng_b.random()  # the generator left in the same state
     assert np.all(x - radii[:, None] >= np.asarray(lo)) and np.all(
         x + radii[:, None] <= np.asarray(hi))

@@ -53,6 +53,23 @@ def floor(dim: int, height: float = 0.0, velocity=None) -> Walls:
     return w
 
 
+def placement_reference(radii, lo, hi, rng: np.random.Generator,
+                        max_tries: int = 2000) -> np.ndarray:
+    """Random sequential addition checking each trial centre against every sphere placed so
+    far: what ``placement.random_positions`` must give, to the bit, from the same draws."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    out = np.zeros((radii.size, lo.size))
+    for k, r in enumerate(radii):
+        for _ in range(max_tries):
+            p = rng.uniform(lo + r, hi - r)
+            if np.all(np.sum((out[:k] - p) ** 2, axis=1) >= (radii[:k] + r) ** 2):
+                out[k] = p
+                break
+        else:
+            raise ValueError(f"no room for sphere {k + 1} of {radii.size}")
+    return out
+
+
 def run_until(sim: Simulation, condition, max_steps: int) -> int:
     for k in range(max_steps):
         if condition(sim):
