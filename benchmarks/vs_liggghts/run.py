@@ -1,4 +1,4 @@
-"""lubdem against LIGGGHTS, side by side: throughput and memory on the same settled bed.
+"""lubdem against LIGGGHTS, side by side: throughput and memory on a settled bed and in flows.
 
 What it measures
     For N = 1e4 and 1e5 (``--n``) grains, each case in its own fresh process, one after the
@@ -38,9 +38,15 @@ What it measures
       three free collisions (grain-grain head-on at 0.1 m/s, grain-floor at 45 deg, 0.14 m/s)
       whose outgoing velocities and spins are printed for both codes.
 
-    ``--scaling`` instead measures lubdem's one-thread throughput for N = 1e3, 1e4, 1e5, 1e6
-    (``--scaling-n``), prints a table and plots it to ``scaling.png`` next to this script.
-    ``--profile`` instead times the parts of one lubdem step at N = 1e5 (``--profile-n``).
+    ``--flowing`` instead runs the flowing cases of ``flowing.py`` (``collapse``: a column
+    thrown onto the floor; ``chute``: a periodic inclined layer; ``--cases`` picks them):
+    the same grains, law and time step, list rebuilds every hundred steps or so, throughput
+    and memory per particle of both codes, the rebuilds each counted over the timed steps,
+    and a statistical check of the final states (kinetic energy, centre of mass, mean
+    velocity). ``--scaling`` instead measures lubdem's one-thread throughput for N = 1e3,
+    1e4, 1e5, 1e6 (``--scaling-n``), prints a table and plots it to ``scaling.png`` next to
+    this script. ``--profile`` instead times the parts of one lubdem step at N = 1e5
+    (``--profile-n``).
 
 The problem (both codes)
     A 3D box of six plane walls, gravity 9.81 m/s^2 along -z; monodisperse spheres d = 2 mm,
@@ -109,14 +115,16 @@ How long it takes
 Command
     python benchmarks/vs_liggghts/run.py                  # tables, about 2 minutes
     python benchmarks/vs_liggghts/run.py --json           # one JSON object per size
+    python benchmarks/vs_liggghts/run.py --flowing        # flowing cases, about 15 minutes
     python benchmarks/vs_liggghts/run.py --scaling        # lubdem 1e3..1e6, scaling.png
     python benchmarks/vs_liggghts/run.py --profile        # where one lubdem step goes
 
     LIGGGHTS comes from the Debian package (``apt-get install liggghts``; executable
-    ``liggghts``, or give ``--liggghts PATH``); this script installs nothing. JSON keys: n,
-    lubdem_particle_steps_per_s, liggghts_particle_steps_per_s, ratio,
-    lubdem_bytes_per_particle, liggghts_bytes_per_particle; everything else (two-thread and
-    lubrication figures, checks, spreads) goes to stderr as ``# {...}`` lines with --json.
+    ``liggghts``, or give ``--liggghts PATH``); this script installs nothing. JSON keys: case
+    (``settled_bed``, or the flowing case), n, lubdem_particle_steps_per_s,
+    liggghts_particle_steps_per_s, ratio, lubdem_bytes_per_particle,
+    liggghts_bytes_per_particle; everything else (two-thread and lubrication figures,
+    rebuilds, checks, spreads) goes to stderr as ``# {...}`` lines with --json.
 """
 
 from __future__ import annotations
@@ -138,6 +146,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # benchmarks/, for dem_throughput
 import dem_throughput as bench  # noqa: E402  (also puts src/ on the path if needed)
+import flowing  # noqa: E402  (the flowing cases)
 
 import numpy as np  # noqa: E402
 
@@ -229,7 +238,7 @@ LIGGGHTS_HEAD = """\
 # written by benchmarks/vs_liggghts/run.py
 atom_style granular
 atom_modify map array
-boundary f f f
+boundary {boundary}
 newton off
 communicate single vel yes
 units si
@@ -268,15 +277,17 @@ format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
 """
 
 
-def write_liggghts_data(path: Path, x: np.ndarray, lo, hi, v: np.ndarray | None = None) -> None:
+def write_liggghts_data(path: Path, x: np.ndarray, lo, hi, v: np.ndarray | None = None,
+                        periodic=(False, False, False)) -> None:
     """LIGGGHTS data file (atom_style granular: id type diameter density x y z), ids 1..n.
-    The simulation box extends one diameter past the walls (which are fixes, at lo and hi)."""
+    The simulation box extends one diameter past the walls (which are fixes, at lo and hi);
+    along a periodic axis it is [lo, hi], the period."""
     n = x.shape[0]
-    pad = bench.DIAMETER
     lo, hi = [float(c) for c in lo], [float(c) for c in hi]
     lines = ["LIGGGHTS data file written by benchmarks/vs_liggghts/run.py", "",
              f"{n} atoms", "2 atom types", ""]
     for a, name in enumerate("xyz"):
+        pad = 0.0 if periodic[a] else bench.DIAMETER
         lines.append(f"{lo[a] - pad!r} {hi[a] + pad!r} {name}lo {name}hi")
     lines += ["", "Atoms", ""]
     ids = np.arange(1, n + 1)
@@ -291,17 +302,22 @@ def write_liggghts_data(path: Path, x: np.ndarray, lo, hi, v: np.ndarray | None 
                        fmt=["%d"] + ["%.17g"] * 6)
 
 
-def liggghts_input(model: str, data: Path, dt: float, lo, hi) -> str:
+def liggghts_input(model: str, data: Path, dt: float, lo, hi,
+                   periodic=(False, False, False)) -> str:
+    """The script's head: plane walls at lo and hi on every axis not periodic."""
     materials, opts, _ = liggghts_materials(model)
     lo, hi = [float(c) for c in lo], [float(c) for c in hi]
     walls = []
     for a, name in enumerate("xyz"):
+        if periodic[a]:
+            continue
         for side, pos in (("lo", lo[a]), ("hi", hi[a])):
             walls.append(f"fix w{name}{side} all wall/gran model {model} tangential history "
                          f"primitive type 2 {name}plane {pos!r} {opts}")
     skin = 0.3 * RADIUS  # lubdem's default run.skin
     return LIGGGHTS_HEAD.format(data=data, skin=skin, materials=materials, model=model,
-                                opts=opts, dt=dt, walls="\n".join(walls))
+                                opts=opts, dt=dt, walls="\n".join(walls),
+                                boundary=" ".join("p" if q else "f" for q in periodic))
 
 
 def read_dump(path: Path) -> dict:
@@ -331,6 +347,14 @@ def parse_liggghts_log(text: str) -> list[dict]:
                      "atoms": int(m.group(3)), "parts": parts,
                      "builds": int(b.group(1)) if b else None})
     return runs
+
+
+def timed_builds(runs: list[dict], blocks: int) -> int:
+    """List builds over the last ``blocks`` runs. LIGGGHTS' count is cumulative over runs
+    with ``pre no`` (it restarts only at a run's setup), so it is the last count less the
+    count of the run before the timed ones."""
+    last, before = runs[-1]["builds"], runs[-blocks - 1]["builds"]
+    return (last or 0) - (before or 0)
 
 
 # -- processes, peak RSS -----------------------------------------------------------------------
@@ -410,6 +434,13 @@ def fail(what: str, log: Path) -> None:
 
 
 # -- lubdem side -------------------------------------------------------------------------------
+def hand_over(out: Path) -> None:
+    """In a timed child, after its timed steps: let the parent read the peak RSS now."""
+    (out / MARKER).touch()
+    while not (out / ACK).exists():
+        time.sleep(0.005)
+
+
 def lubdem_case(n: int, threads: int, model: str, steps: int, blocks: int, warmup: int,
                 relax: int, out: Path | None) -> dict:
     """One timed lubdem case (run in its own process by ``spawn_lubdem``)."""
@@ -433,10 +464,8 @@ def lubdem_case(n: int, threads: int, model: str, steps: int, blocks: int, warmu
               "block_steps": per_block, "block_seconds": seconds, "dt": sim.system.dt,
               "rebuilds_timed": sim.state.pairs.builds - builds0, "build_s": t_build,
               "relax_s": t_relax, "shape": list(shape)}
-    if out is not None:  # hand over: the parent reads the peak RSS now
-        (out / MARKER).touch()
-        while not (out / ACK).exists():
-            time.sleep(0.005)
+    if out is not None:
+        hand_over(out)
         np.savez(out / "lubdem_state.npz", id=p.id, x=p.x, v=p.v, omega=p.omega)
     return result
 
@@ -467,9 +496,10 @@ def throughput(n: int, block_steps: int, block_seconds: list[float]) -> dict:
             "spread": (max(rates) - min(rates)) / med}
 
 
-def steps_for(n: int, args) -> int:
-    """Timed steps: a particle-step budget, at least 10 steps per block."""
-    return max(10 * args.blocks, int(round(args.budget / n / args.blocks)) * args.blocks)
+def steps_for(n: int, args, budget: float | None = None) -> int:
+    """Timed steps: a particle-step budget (default ``--budget``), at least 10 per block."""
+    budget = args.budget if budget is None else budget
+    return max(10 * args.blocks, int(round(budget / n / args.blocks)) * args.blocks)
 
 
 # -- LIGGGHTS side -----------------------------------------------------------------------------
@@ -503,7 +533,7 @@ def spawn_liggghts(n: int, dt: float, model: str, args, work: Path) -> dict:
             parts[k] = parts.get(k, 0.0) + v
     res = {"code": "liggghts", "model": model, "n": n, "threads": 1,
            "block_steps": per_block, "block_seconds": [t["seconds"] for t in timed],
-           "rebuilds_timed": sum(t["builds"] or 0 for t in timed),
+           "rebuilds_timed": timed_builds(runs, args.blocks),
            "parts_s": parts, "relax_s": runs[0]["seconds"], "dt": dt, "shape": list(shape)}
     res.update(r)
     res.update(throughput(n, per_block, res["block_seconds"]))
@@ -794,7 +824,7 @@ def compare(args) -> None:
         def bpp(r, b):
             return (r["peak_rss_bytes"] - b["peak_rss_bytes"]) / (n - BASELINE_N)
 
-        row = {"n": n,
+        row = {"case": "settled_bed", "n": n,
                "lubdem_particle_steps_per_s": kv1["particle_steps_per_s"],
                "liggghts_particle_steps_per_s": lig[ref]["particle_steps_per_s"],
                "ratio": kv1["particle_steps_per_s"] / lig[ref]["particle_steps_per_s"],
@@ -1024,6 +1054,15 @@ def main(argv=None) -> None:
     ap.add_argument("--profile", action="store_true", help="profile one lubdem step instead")
     ap.add_argument("--profile-n", type=int, default=100_000)
     ap.add_argument("--profile-threads", type=int, default=1)
+    ap.add_argument("--flowing", action="store_true",
+                    help="the flowing cases (flowing.py) instead of the settled bed")
+    ap.add_argument("--cases", nargs="+", choices=flowing.CASES, default=list(flowing.CASES))
+    ap.add_argument("--flow-budget", type=float, default=6e7,
+                    help="timed particle-steps per flowing case")
+    ap.add_argument("--flow-warmup", type=int, default=10_000,
+                    help="untimed steps before a flowing case's timed ones")
+    ap.add_argument("--lubdem-flow", nargs=3, metavar=("N", "CASE", "THREADS"),
+                    help=argparse.SUPPRESS)
     # internal: one case in this process
     ap.add_argument("--lubdem-case", nargs=3, metavar=("N", "THREADS", "MODEL"),
                     help=argparse.SUPPRESS)
@@ -1038,6 +1077,11 @@ def main(argv=None) -> None:
         n, t, model = args.lubdem_case
         print(json.dumps(lubdem_case(int(n), int(t), model, args.steps, args.blocks,
                                      args.warmup, args.relax, args.out)), flush=True)
+    elif args.lubdem_flow:
+        n, case, threads = args.lubdem_flow
+        print(json.dumps(flowing.lubdem_flow_case(int(n), case, int(threads), args.steps,
+                                                  args.blocks, args.flow_warmup, args.out,
+                                                  hand_over)), flush=True)
     elif args.lubdem_collisions:
         print(json.dumps(lubdem_collisions()))
     elif args.machine_test:
@@ -1061,7 +1105,27 @@ def main(argv=None) -> None:
         if shutil.which(args.liggghts) is None and not Path(args.liggghts).exists():
             raise SystemExit(f"LIGGGHTS executable '{args.liggghts}' not found: install the "
                              "Debian package 'liggghts' or give --liggghts PATH")
-        compare(args)
+        if args.flowing:
+            compare_flowing(args)
+        else:
+            compare(args)
+
+
+def compare_flowing(args) -> None:
+    log = sys.stderr if args.json else sys.stdout
+    work = Path(tempfile.mkdtemp(prefix="lubdem_vs_liggghts_flow_"))
+    cpu0 = cpu_seconds()
+    say = (lambda s: print(s, file=log, flush=True))
+    say(f"# lubdem vs LIGGGHTS, flowing cases {', '.join(args.cases)}; load average at "
+        f"start {os.getloadavg()[0]:.2f}; work dir {work}")
+    # Fill Numba's on-disk cache (a discarded case), and learn lubdem's dt.
+    dt = flowing.spawn_lubdem_flow(sys.modules[__name__], BASELINE_N, args.cases[0], 1, args,
+                                   work, steps=2 * args.blocks)["dt"]
+    say(f"# dt = {dt:.6g} s (lubdem's automatic step, used by both)")
+    flowing.compare_flowing(sys.modules[__name__], args, work, dt, say)
+    say(f"# {other_load(cpu0)}")
+    if not args.keep:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 if __name__ == "__main__":

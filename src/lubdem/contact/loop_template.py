@@ -24,6 +24,10 @@ from lubdem.forces import (_CX, _CY, _CZ, _DVX, _DVY, _DVZ, _DX, _DY, _DZ, _EEL,
                            force_and_lever_cross, loop_geometry)
 from lubdem.walls.geometry import wall_contact, wall_point_velocity
 
+#: An entry is dropped from a block when its squared distance exceeds its squared reach (or
+#: film band) by this factor: far beyond the rounding of the law's own test.
+KEEP_MARGIN = 1.0 + 1e-9
+
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
 def store_common_result(S, b, diag, in_reach, r, ok, nx, ny, nz):
@@ -129,11 +133,15 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
     With ``diag=None`` Numba prunes the energy bookkeeping at compile time, and the laws'
     energy outputs are never computed (about 10 % of a step in a dense bed).
 
-    Pairs go in blocks of BLOCK, in three passes over each: gather the pairs' particle data
-    into a scratch table; evaluate every pair's law on its common path in one vectorised loop
-    (``block_common_laws``); then, in list order, evaluate the full law for the pairs off that
-    path and scatter forces, torques and history. The common path computes the same
-    expressions as the full law, so the results do not depend on which path a pair took.
+    Pairs go in blocks of BLOCK, in three passes over each: gather the particle data of the
+    next BLOCK pairs within reach (or near a film's band; the others get their history
+    cleared and nothing else) into a scratch table; evaluate every pair's law on its common
+    path in one vectorised loop (``block_common_laws``); then, in list order, evaluate the
+    full law for the pairs off that path and scatter forces, torques and history. The
+    common path computes the same expressions as the full law, so the results do not
+    depend on which path a pair took. Which listed pairs beyond reach a block skipped does
+    not matter either: a block's members, hence where a particle's run of pairs is split
+    between two flushes, depend only on the positions.
     Wall candidates go the same way after the chunk's pairs.
 
     x, v (n, dim); omega (n, 3); radius, mass (n,); ptype (n,); pairs (cap, 2) with
@@ -172,14 +180,16 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
         # whole blocks; the columns past a short block hold an earlier pair, or ones, so they
         # stay finite (the Python reference, NUMBA_DISABLE_JIT, raises on 1 / 0).
         S = np.ones(NSCRATCH * BLOCK)
-        for k0 in range(chunk_start[c], chunk_start[c + 1], BLOCK):
-            m = min(BLOCK, chunk_start[c + 1] - k0)
-            uniform = True  # all of the first pair's type: the law's common path applies
-            t0i, t0j = entry_types(pairs, np.uintp(k0), ptype, ptype)
-            for b in range(m):
-                # Unsigned rows: a signed index costs a negative-index wrap (shift, mask, add)
-                # on every array access.
-                k = np.uintp(k0 + b)
+        kept = np.empty(BLOCK, np.uintp)  # the list entry in each column of the block
+        k = np.uintp(chunk_start[c])
+        kend = np.uintp(chunk_start[c + 1])
+        while k < kend:
+            # A block holds the next BLOCK entries within reach (or near a film's band):
+            # one beyond it is dropped after its distance test, its history cleared,
+            # so the gathers, the law and the scatter cost what the touching pairs cost.
+            # (A flowing bed lists several times more pairs than touch.)
+            m = 0
+            while k < kend and m < BLOCK:
                 i = np.uintp(pairs[k, 0])
                 j = np.uintp(pairs[k, 1])
                 dx = x[j, 0] - x[i, 0]
@@ -189,18 +199,27 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                     dx -= lx * np.rint(dx * ix)
                     dy -= ly * np.rint(dy * iy)
                     dz -= lz * np.rint(dz * iz)
+                ri = radius[i]
+                rj = radius[j]
+                reach = ri + rj + gap_range[np.uintp(ptype[i]), np.uintp(ptype[j])]
+                keep2 = reach * reach
+                if film_list.shape[0]:
+                    band = ri + rj + film_high
+                    keep2 = max(keep2, band * band)
+                # The law's own reach test decides; the margin only keeps its rounding (it
+                # may contract this sum differently) from dropping an entry it would take.
+                if dx * dx + dy * dy + dz * dz >= keep2 * KEEP_MARGIN:
+                    write_history(hist, k, ZERO_HISTORY)
+                    k += np.uintp(1)
+                    continue
+                b = m
+                kept[b] = k
                 S[_DX * BLOCK + b] = dx
                 S[_DY * BLOCK + b] = dy
                 S[_DZ * BLOCK + b] = dz
-                ri = radius[i]
-                rj = radius[j]
-                ti = np.uintp(ptype[i])
-                tj = np.uintp(ptype[j])
-                reach = ri + rj + gap_range[ti, tj]
                 S[_RI * BLOCK + b] = ri
                 S[_RJ * BLOCK + b] = rj
                 S[_REACH2 * BLOCK + b] = reach * reach
-                uniform = uniform and ti == t0i and tj == t0j
                 S[_DVX * BLOCK + b] = v[i, 0] - v[j, 0]
                 S[_DVY * BLOCK + b] = v[i, 1] - v[j, 1]
                 S[_DVZ * BLOCK + b] = (v[i, zc] - v[j, zc]) * zf
@@ -213,6 +232,15 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 S[_MI * BLOCK + b] = mass[i]
                 S[_MJ * BLOCK + b] = mass[j]
                 gather_history(S, b, hist, k)
+                m += 1
+                k += np.uintp(1)
+            if m == 0:
+                break
+            t0i, t0j = entry_types(pairs, kept[0], ptype, ptype)
+            uniform = True  # all of the first pair's type: the law's common path applies
+            for b in range(1, m):
+                ti, tj = entry_types(pairs, kept[b], ptype, ptype)
+                uniform = uniform and ti == t0i and tj == t0j
             if uniform:
                 block_common_laws(S, model[t0i, t0j], param_row(params, t0i * ntypes + t0j),
                                   dt, diag)
@@ -221,29 +249,29 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
             # The force and torque on i are summed over its run of consecutive pairs and
             # added to its row once: fewer stores (about three pairs per row in a settled
             # bed), 4 % off the loop at N = 1e5.
-            ci = np.uintp(pairs[np.uintp(k0), 0])
+            ci = np.uintp(pairs[kept[0], 0])
             fix = fiy = fiz = tix = tiy = tiz = 0.0
             for b in range(m):
-                k = np.uintp(k0 + b)
-                i = np.uintp(pairs[k, 0])
-                j = np.uintp(pairs[k, 1])
+                kb = kept[b]
+                i = np.uintp(pairs[kb, 0])
+                j = np.uintp(pairs[kb, 1])
                 if i != ci:
                     add_to_row(fb, ci, fix, fiy, fiz)
                     add_to_row(tb, ci, tix, tiy, tiz)
                     fix = fiy = fiz = tix = tiy = tiz = 0.0
                     ci = i
-                res = entry_result(S, b, pairs, k, ptype, ptype, model, params, ntypes, dt,
+                res = entry_result(S, b, pairs, kb, ptype, ptype, model, params, ntypes, dt,
                                    False)
                 fx, fy, fz, cx, cy, cz = res.fx, res.fy, res.fz, res.cx, res.cy, res.cz
                 if diag is not None:
                     sums = add_energies(sums, res)
-                write_history(hist, k, res.history)
+                write_history(hist, kb, res.history)
                 li = S[_LI * BLOCK + b]
                 lj = S[_LJ * BLOCK + b]
                 if film_list.shape[0]:
                     h = 2.0 * (li - S[_RI * BLOCK + b])
                     if film_low < h < film_high:
-                        film_list[chunk_start[c] + films] = k
+                        film_list[chunk_start[c] + films] = kb
                         films += 1
                 fix += fx
                 fiy += fy
@@ -269,20 +297,25 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                                wall_chunk_start[c + 1], wall_kind, wall_geom, wall_topo,
                                wall_vstart, wall_vtris, wall_body, wall_type, gap_range,
                                wall_hist, wall_hist.shape[1] - 1)
-        for k0 in range(wall_chunk_start[c], wall_chunk_start[c + 1], BLOCK):
-            m = min(BLOCK, wall_chunk_start[c + 1] - k0)
-            uniform = True
-            t0i, t0w = entry_types(wall_pairs, np.uintp(k0), ptype, wall_type)
-            for b in range(m):
-                kw = np.uintp(k0 + b)
+        kw = np.uintp(wall_chunk_start[c])
+        kwend = np.uintp(wall_chunk_start[c + 1])
+        while kw < kwend:
+            m = 0  # as for pairs: a block holds the candidates within reach or a film's band
+            while kw < kwend and m < BLOCK:
                 i = np.uintp(wall_pairs[kw, 0])
                 w = np.uintp(wall_pairs[kw, 1])
-                ti = np.uintp(ptype[i])
-                tw = np.uintp(wall_type[w])
+                gap = gap_range[np.uintp(ptype[i]), np.uintp(wall_type[w])]
                 xi, yi, zi = x[i, 0], x[i, 1], x[i, zc] * zf
                 dist, nx, ny, nz = wall_contact(wall_kind[w], wall_geom, wall_topo, wall_vstart,
-                                                wall_vtris, w, xi, yi, zi,
-                                                radius[i] + gap_range[ti, tw])
+                                                wall_vtris, w, xi, yi, zi, radius[i] + gap)
+                h = dist - radius[i]
+                # (the same tests as the law's reach and the film listing below: exact)
+                if not (h < gap or (wall_film_list.shape[0] > 0 and film_low < h < film_high)):
+                    write_history(wall_hist, kw, ZERO_HISTORY)
+                    kw += np.uintp(1)
+                    continue
+                b = m
+                kept[b] = kw
                 l = dist if dist != np.inf else 0.0  # (no contact: keep the sums finite)
                 wvx, wvy, wvz = wall_point_velocity(wall_body[w], body_velocity, body_omega,
                                                     body_center, xi + l * nx, yi + l * ny,
@@ -291,7 +324,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 rvy = v[i, 1] - wvy + l * (omega[i, 2] * nx - omega[i, 0] * nz)
                 rvz = v[i, zc] * zf - wvz + l * (omega[i, 0] * ny - omega[i, 1] * nx)
                 vn = rvx * nx + rvy * ny + rvz * nz
-                S[_WH * BLOCK + b] = dist - radius[i]
+                S[_WH * BLOCK + b] = h
                 S[_WNX * BLOCK + b] = nx
                 S[_WNY * BLOCK + b] = ny
                 S[_WNZ * BLOCK + b] = nz
@@ -302,27 +335,35 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 S[_WL * BLOCK + b] = l
                 S[_WR * BLOCK + b] = radius[i]
                 S[_WM * BLOCK + b] = mass[i]
-                S[_WGAP * BLOCK + b] = gap_range[ti, tw]
-                uniform = uniform and ti == t0i and tw == t0w
+                S[_WGAP * BLOCK + b] = gap
                 gather_history(S, b, wall_hist, kw)
+                m += 1
+                kw += np.uintp(1)
+            if m == 0:
+                break
+            t0i, t0w = entry_types(wall_pairs, kept[0], ptype, wall_type)
+            uniform = True
+            for b in range(1, m):
+                ti, tw = entry_types(wall_pairs, kept[b], ptype, wall_type)
+                uniform = uniform and ti == t0i and tw == t0w
             if uniform:
                 block_common_wall_laws(S, model[t0i, t0w], param_row(params, t0i * ntypes + t0w),
                                        dt, diag)
             else:
                 S[_OK * BLOCK:(_OK + 1) * BLOCK] = 0.0
             for b in range(m):
-                kw = np.uintp(k0 + b)
-                i = np.uintp(wall_pairs[kw, 0])
-                res = entry_result(S, b, wall_pairs, kw, ptype, wall_type, model, params,
+                kb = kept[b]
+                i = np.uintp(wall_pairs[kb, 0])
+                res = entry_result(S, b, wall_pairs, kb, ptype, wall_type, model, params,
                                    ntypes, dt, True)
                 fx, fy, fz, cx, cy, cz = res.fx, res.fy, res.fz, res.cx, res.cy, res.cz
                 if diag is not None:
                     sums = add_energies(sums, res)
-                write_history(wall_hist, kw, res.history)
+                write_history(wall_hist, kb, res.history)
                 if wall_film_list.shape[0]:
                     h = S[_WH * BLOCK + b]
                     if film_low < h < film_high:
-                        wall_film_list[wall_chunk_start[c] + films] = kw
+                        wall_film_list[wall_chunk_start[c] + films] = kb
                         films += 1
                 fb[i, 0] += fx
                 fb[i, 1] += fy
@@ -331,7 +372,7 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 tb[i, 0] += l * cx
                 tb[i, 1] += l * cy
                 tb[i, 2] += l * cz
-                add_wall_load(wall_load[c], wall_body[wall_pairs[kw, 1]], body_velocity,
+                add_wall_load(wall_load[c], wall_body[wall_pairs[kb, 1]], body_velocity,
                               body_omega, body_center, x[i, 0] + l * S[_WNX * BLOCK + b],
                               x[i, 1] + l * S[_WNY * BLOCK + b],
                               x[i, zc] * zf + l * S[_WNZ * BLOCK + b], fx, fy, fz)
