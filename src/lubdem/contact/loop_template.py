@@ -189,6 +189,8 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
             # so the gathers, the law and the scatter cost what the touching pairs cost.
             # (A flowing bed lists several times more pairs than touch.)
             m = 0
+            uniform = True  # all of the first pair's type: the law's common path applies
+            t0i = t0j = np.uintp(0)
             while k < kend and m < BLOCK:
                 i = np.uintp(pairs[k, 0])
                 j = np.uintp(pairs[k, 1])
@@ -201,7 +203,9 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                     dz -= lz * np.rint(dz * iz)
                 ri = radius[i]
                 rj = radius[j]
-                reach = ri + rj + gap_range[np.uintp(ptype[i]), np.uintp(ptype[j])]
+                ti = np.uintp(ptype[i])
+                tj = np.uintp(ptype[j])
+                reach = ri + rj + gap_range[ti, tj]
                 keep2 = reach * reach
                 if film_list.shape[0]:
                     band = ri + rj + film_high
@@ -214,6 +218,9 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                     continue
                 b = m
                 kept[b] = k
+                if b == 0:
+                    t0i, t0j = ti, tj
+                uniform = uniform and ti == t0i and tj == t0j
                 S[_DX * BLOCK + b] = dx
                 S[_DY * BLOCK + b] = dy
                 S[_DZ * BLOCK + b] = dz
@@ -236,11 +243,6 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 k += np.uintp(1)
             if m == 0:
                 break
-            t0i, t0j = entry_types(pairs, kept[0], ptype, ptype)
-            uniform = True  # all of the first pair's type: the law's common path applies
-            for b in range(1, m):
-                ti, tj = entry_types(pairs, kept[b], ptype, ptype)
-                uniform = uniform and ti == t0i and tj == t0j
             if uniform:
                 block_common_laws(S, model[t0i, t0j], param_row(params, t0i * ntypes + t0j),
                                   dt, diag)
@@ -301,10 +303,14 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
         kwend = np.uintp(wall_chunk_start[c + 1])
         while kw < kwend:
             m = 0  # as for pairs: a block holds the candidates within reach or a film's band
+            uniform = True
+            t0i = t0w = np.uintp(0)
             while kw < kwend and m < BLOCK:
                 i = np.uintp(wall_pairs[kw, 0])
                 w = np.uintp(wall_pairs[kw, 1])
-                gap = gap_range[np.uintp(ptype[i]), np.uintp(wall_type[w])]
+                ti = np.uintp(ptype[i])
+                tw = np.uintp(wall_type[w])
+                gap = gap_range[ti, tw]
                 xi, yi, zi = x[i, 0], x[i, 1], x[i, zc] * zf
                 dist, nx, ny, nz = wall_contact(wall_kind[w], wall_geom, wall_topo, wall_vstart,
                                                 wall_vtris, w, xi, yi, zi, radius[i] + gap)
@@ -316,6 +322,9 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                     continue
                 b = m
                 kept[b] = kw
+                if b == 0:
+                    t0i, t0w = ti, tw
+                uniform = uniform and ti == t0i and tw == t0w
                 l = dist if dist != np.inf else 0.0  # (no contact: keep the sums finite)
                 wvx, wvy, wvz = wall_point_velocity(wall_body[w], body_velocity, body_omega,
                                                     body_center, xi + l * nx, yi + l * ny,
@@ -341,11 +350,6 @@ def contact_forces(x, v, omega, radius, mass, ptype, pairs, chunk_start, wall_pa
                 kw += np.uintp(1)
             if m == 0:
                 break
-            t0i, t0w = entry_types(wall_pairs, kept[0], ptype, wall_type)
-            uniform = True
-            for b in range(1, m):
-                ti, tw = entry_types(wall_pairs, kept[b], ptype, wall_type)
-                uniform = uniform and ti == t0i and tw == t0w
             if uniform:
                 block_common_wall_laws(S, model[t0i, t0w], param_row(params, t0i * ntypes + t0w),
                                        dt, diag)
