@@ -280,6 +280,21 @@ def relax_bed(sim, steps: int) -> None:
         p.omega *= 1.0 - RELAX_DAMPING
 
 
+def timed_blocks(sim, steps: int, blocks: int) -> dict:
+    """Step ``sim`` through ``blocks`` timed blocks of steps // blocks steps: block_steps,
+    block_seconds [s] (perf_counter around ``sim.step()``) and the list rebuilds meanwhile."""
+    builds0 = sim.state.pairs.builds
+    per_block = max(1, steps // blocks)
+    seconds = []
+    for _ in range(blocks):
+        t0 = time.perf_counter()
+        for _ in range(per_block):
+            sim.step()
+        seconds.append(time.perf_counter() - t0)
+    return {"block_steps": per_block, "block_seconds": seconds,
+            "rebuilds_timed": sim.state.pairs.builds - builds0}
+
+
 def run_case(n: int, threads: int, model: str, kind: str, steps: int, warmup: int,
              relax: int, energy_budget: bool = False) -> dict:
     import numba

@@ -41,7 +41,6 @@ from __future__ import annotations
 import json
 import math
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -138,19 +137,10 @@ def lubdem_flow_case(n: int, case: str, threads: int, steps: int, blocks: int, w
     ``handshake(out)`` lets the parent read the peak RSS after the timed steps."""
     sim, s = make_simulation(n, case, threads)
     sim.run_steps(warmup)
-    builds0 = sim.state.pairs.builds
-    per_block = max(1, steps // blocks)
-    seconds = []
-    for _ in range(blocks):
-        t0 = time.perf_counter()
-        for _ in range(per_block):
-            sim.step()
-        seconds.append(time.perf_counter() - t0)
-    p = sim.state.particles
     result = {"code": "lubdem", "case": case, "n": n, "threads": threads,
-              "block_steps": per_block, "block_seconds": seconds, "dt": sim.system.dt,
-              "rebuilds_timed": sim.state.pairs.builds - builds0,
+              **bench.timed_blocks(sim, steps, blocks), "dt": sim.system.dt,
               "time": sim.state.time}
+    p = sim.state.particles
     if out is not None:
         handshake(out)
         np.savez(out / "lubdem_state.npz", id=p.id, x=p.x, v=p.v, omega=p.omega)

@@ -452,18 +452,9 @@ def lubdem_case(n: int, threads: int, model: str, steps: int, blocks: int, warmu
     bench.relax_bed(sim, relax)
     t_relax = time.perf_counter() - t0
     sim.run_steps(warmup)
-    builds0 = sim.state.pairs.builds
-    per_block = max(1, steps // blocks)
-    seconds = []
-    for _ in range(blocks):
-        t0 = time.perf_counter()
-        for _ in range(per_block):
-            sim.step()
-        seconds.append(time.perf_counter() - t0)
     result = {"code": "lubdem", "model": model, "n": n, "threads": threads,
-              "block_steps": per_block, "block_seconds": seconds, "dt": sim.system.dt,
-              "rebuilds_timed": sim.state.pairs.builds - builds0, "build_s": t_build,
-              "relax_s": t_relax, "shape": list(shape)}
+              **bench.timed_blocks(sim, steps, blocks), "dt": sim.system.dt,
+              "build_s": t_build, "relax_s": t_relax, "shape": list(shape)}
     if out is not None:
         hand_over(out)
         np.savez(out / "lubdem_state.npz", id=p.id, x=p.x, v=p.v, omega=p.omega)
