@@ -147,15 +147,7 @@ def lubdem_flow_case(n: int, case: str, threads: int, steps: int, blocks: int, w
     return result
 
 
-LIGGGHTS_FLOW = """\
-fix gravi all gravity {g!r} vector {gx!r} {gy!r} {gz!r}
-run {warmup}
-{blocks}
-shell touch {marker}
-shell sh {wait}
-write_dump all custom {dump} id x y z vx vy vz omegax omegay omegaz modify sort id \
-format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
-"""
+LIGGGHTS_GRAVITY = "fix gravi all gravity {g!r} vector {gx!r} {gy!r} {gz!r}\n"
 
 
 def liggghts_flow_input(h, model: str, data: Path, dt: float, s: dict, per_block: int,
@@ -163,7 +155,7 @@ def liggghts_flow_input(h, model: str, data: Path, dt: float, s: dict, per_block
     """The LIGGGHTS script of a case; h: the ``run`` module (its head and mapping)."""
     text = h.liggghts_input(model, data, dt, s["lo"], s["hi"], s["periodic"])
     g = float(np.linalg.norm(s["g"]))
-    return text + LIGGGHTS_FLOW.format(
+    return text + (LIGGGHTS_GRAVITY + h.LIGGGHTS_TIMED).format(
         g=g, gx=float(s["g"][0]) / g, gy=float(s["g"][1]) / g, gz=float(s["g"][2]) / g,
         warmup=warmup,
         blocks="\n".join([f"run {per_block} pre no"] * blocks), marker=h.MARKER,

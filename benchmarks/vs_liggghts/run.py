@@ -257,11 +257,9 @@ thermo 100000000
 thermo_modify lost error norm no
 """
 
-LIGGGHTS_BED = """\
-fix gravi all gravity {g!r} vector 0.0 0.0 -1.0
-fix relax all viscous {gamma!r}
-run {relax}
-unfix relax
+#: The end of every case's script: warm-up, timed blocks, the marker for the peak RSS, the
+#: wait for this script, the final state.
+LIGGGHTS_TIMED = """\
 run {warmup}
 {blocks}
 shell touch {marker}
@@ -269,6 +267,12 @@ shell sh {wait}
 write_dump all custom {dump} id x y z vx vy vz omegax omegay omegaz modify sort id \
 format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
 """
+LIGGGHTS_BED = """\
+fix gravi all gravity {g!r} vector 0.0 0.0 -1.0
+fix relax all viscous {gamma!r}
+run {relax}
+unfix relax
+""" + LIGGGHTS_TIMED
 
 LIGGGHTS_COLLISIONS = """\
 run {steps}
