@@ -243,15 +243,9 @@ def spawn_liggghts_flow(h, n: int, case: str, dt: float, model: str, args, work:
     data, dump = work / f"{tag}.data", work / f"liggghts_{tag}.dump"
     h.write_liggghts_data(data, s["x"], s["lo"], s["hi"], v=s["v"], periodic=s["periodic"])
     (work / "wait.sh").write_text(f"while [ ! -e {h.ACK} ]; do sleep 0.005; done\n")
-    inp = work / f"in.{tag}"
-    inp.write_text(liggghts_flow_input(h, model, data, dt, s, per_block, args.blocks,
-                                       args.flow_warmup, dump))
-    log = work / f"liggghts_{tag}.log"
-    r = h.run_measured([args.liggghts, "-in", inp.name, "-log", log.name, "-screen", "none",
-                        "-nocite"], work, h.child_env(1), work / f"liggghts_{tag}.out")
-    if r["rc"] != 0 or not log.exists():
-        h.fail(f"LIGGGHTS {case} n={n}", log if log.exists() else work / f"liggghts_{tag}.out")
-    runs = h.parse_liggghts_log(log.read_text())
+    script = liggghts_flow_input(h, model, data, dt, s, per_block, args.blocks,
+                                 args.flow_warmup, dump)
+    r, runs = h.run_liggghts(args, work, tag, script, f"LIGGGHTS {case} n={n}")
     timed = runs[-args.blocks:]
     res = {"code": "liggghts", "case": case, "n": n, "threads": 1, "block_steps": per_block,
            "block_seconds": [t["seconds"] for t in timed],

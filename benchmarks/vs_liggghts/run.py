@@ -498,6 +498,20 @@ def steps_for(n: int, args, budget: float | None = None) -> int:
 
 
 # -- LIGGGHTS side -----------------------------------------------------------------------------
+def run_liggghts(args, work: Path, tag: str, script: str, what: str) -> tuple[dict, list[dict]]:
+    """Run a LIGGGHTS script (``in.TAG``) serially in ``work``, measured (``run_measured``):
+    that result and the log's runs (``parse_liggghts_log``); ``fail`` with ``what`` if it
+    did not finish."""
+    inp = work / f"in.{tag}"
+    inp.write_text(script)
+    log, out = work / f"liggghts_{tag}.log", work / f"liggghts_{tag}.out"
+    r = run_measured([args.liggghts, "-in", inp.name, "-log", log.name, "-screen", "none",
+                      "-nocite"], work, child_env(1), out)
+    if r["rc"] != 0 or not log.exists():
+        fail(what, log if log.exists() else out)
+    return r, parse_liggghts_log(log.read_text())
+
+
 def spawn_liggghts(n: int, dt: float, model: str, args, work: Path) -> dict:
     steps = steps_for(n, args)
     x, lo, hi, shape = bench.lattice(n, LATTICE, RADIUS, MASS, K_N)
@@ -512,15 +526,7 @@ def spawn_liggghts(n: int, dt: float, model: str, args, work: Path) -> dict:
         g=bench.GRAVITY, gamma=bench.RELAX_DAMPING * MASS / dt, relax=args.relax,
         warmup=args.warmup, blocks="\n".join([f"run {per_block} pre no"] * args.blocks),
         marker=MARKER, wait="wait.sh", dump=dump)
-    inp = work / f"in.bed_{tag}"
-    inp.write_text(script)
-    log = work / f"liggghts_{tag}.log"
-    r = run_measured([args.liggghts, "-in", inp.name, "-log", log.name, "-screen", "none",
-                      "-nocite"], work, child_env(1), work / f"liggghts_{tag}.out")
-    if r["rc"] != 0 or not log.exists():
-        fail(f"LIGGGHTS n={n} model {model}",
-             log if log.exists() else work / f"liggghts_{tag}.out")
-    runs = parse_liggghts_log(log.read_text())
+    r, runs = run_liggghts(args, work, f"bed_{tag}", script, f"LIGGGHTS n={n} model {model}")
     timed = runs[-args.blocks:]
     parts: dict[str, float] = {}
     for t in timed:
