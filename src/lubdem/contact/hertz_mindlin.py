@@ -38,7 +38,8 @@ import numpy as np
 from numba import njit
 
 from lubdem.contact.model import ContactModel, LawResult, Parameter
-from lubdem.contact.tangential import coulomb_spring_damped_when_sticking
+from lubdem.contact.tangential import (coulomb_spring_damped_sticking,
+                                       coulomb_spring_damped_when_sticking)
 
 # Columns of the parameter row.
 E_STAR = 0  # effective Young's modulus E* [Pa]
@@ -111,32 +112,57 @@ def restitution(row: np.ndarray) -> float:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def hertz_mindlin_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
-    """Hertz-Mindlin pair law (``model.LawResult``; module doc)."""
-    if h >= 0.0:
-        return LawResult(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0))
-    delta = -h
+def hertz_forces(delta, vn, r_eff, m_eff, dt, p):
+    """(F_n, elastic normal energy, normal damping loss, k_t, gamma_t) at overlap delta > 0."""
     root = math.sqrt(r_eff * delta)
     sn = 2.0 * p[E_STAR] * root
     kn = (2.0 / 3.0) * sn
     gamma_n = p[DAMPING] * math.sqrt(sn * m_eff)
-    fn = kn * delta + gamma_n * vn
-    e_n = 0.4 * kn * delta * delta
-    loss_n = gamma_n * (vn * vn) * dt
     kt = 8.0 * p[G_STAR] * root
-    gamma_t = p[DAMPING] * math.sqrt(kt * m_eff)
-    ftx, fty, ftz, e_t, l_t, l_f, sx, sy, sz = coulomb_spring_damped_when_sticking(
-        nx, ny, nz, vtx, vty, vtz, fn, kt, gamma_t, p[FRICTION], dt, s[0], s[1], s[2])
-    # coulomb_spring books the spring's energy change at this step's kt; the change of kt
-    # from s[3] at fixed xi stored 0.5 (kt - s[3]) xi^2 more without work (module doc).
+    return (kn * delta + gamma_n * vn, 0.4 * kn * delta * delta, gamma_n * (vn * vn) * dt, kt,
+            p[DAMPING] * math.sqrt(kt * m_eff))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def stiffening_work(l_t, kt, s):
+    """The tangential loss less the spring energy that k_t's change from the last step's
+    (slot 3) stored at a fixed spring (module doc)."""
     if s[3] != 0.0:
         l_t -= 0.5 * (kt - s[3]) * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2])
+    return l_t
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def hertz_mindlin_common(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
+    """``hertz_mindlin_pair`` on its common path, in straight-line code a compiler can
+    vectorise: no contact, or a contact whose spring sticks and needs no rescale. Returns
+    (LawResult, ok), equal to ``hertz_mindlin_pair``'s result where ok is True."""
+    fn, e_n, loss_n, kt, gamma_t = hertz_forces(max(-h, 0.0), vn, r_eff, m_eff, dt, p)
+    ftx, fty, ftz, e_t, l_t, l_f, sx, sy, sz, sticks = coulomb_spring_damped_sticking(
+        nx, ny, nz, vtx, vty, vtz, fn, kt, gamma_t, p[FRICTION], dt, s[0], s[1], s[2])
+    l_t = stiffening_work(l_t, kt, s)
+    if h >= 0.0:
+        return LawResult(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0)), True
+    return LawResult(fn, ftx, fty, ftz, e_n + e_t, loss_n + l_t, l_f, (sx, sy, sz, kt)), sticks
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def hertz_mindlin_pair(h, nx, ny, nz, vn, vtx, vty, vtz, r_eff, m_eff, dt, p, s):
+    """Hertz-Mindlin pair law (``model.LawResult``; module doc)."""
+    if h >= 0.0:
+        return LawResult(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0))
+    fn, e_n, loss_n, kt, gamma_t = hertz_forces(-h, vn, r_eff, m_eff, dt, p)
+    ftx, fty, ftz, e_t, l_t, l_f, sx, sy, sz = coulomb_spring_damped_when_sticking(
+        nx, ny, nz, vtx, vty, vtz, fn, kt, gamma_t, p[FRICTION], dt, s[0], s[1], s[2])
+    # coulomb_spring books the spring's energy change at this step's kt
+    l_t = stiffening_work(l_t, kt, s)
     return LawResult(fn, ftx, fty, ftz, e_n + e_t, loss_n + l_t, l_f, (sx, sy, sz, kt))
 
 
 MODEL = ContactModel(
     name="hertz_mindlin",
     law=hertz_mindlin_pair,
+    common=hertz_mindlin_common,
     row=("e_star", "g_star", "damping", "friction", "impact_speed"),
     history=("xi_x", "xi_y", "xi_z", "kt"),
     parameters=(

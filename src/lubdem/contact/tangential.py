@@ -93,6 +93,23 @@ def coulomb_spring_sticking(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, sx, s
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def coulomb_spring_damped_sticking(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, sx, sy, sz):
+    """``coulomb_spring_damped_when_sticking`` on its common path (as
+    ``coulomb_spring_sticking`` is ``coulomb_spring``'s): a spring that needs no rescale and
+    sticks. Its outputs and ok; equal to that law's outputs where ok is True."""
+    s2, sn, px, py, pz = project_spring(nx, ny, nz, sx, sy, sz)
+    sx, sy, sz, ftx, fty, ftz, ft2 = trial_spring(vtx, vty, vtz, kt, 0.0, dt, px, py, pz)
+    ftmax = mu * abs(fn)
+    ok = sn * sn <= RESCALE_THRESHOLD * s2 and ft2 <= ftmax * ftmax
+    if ct != 0.0:
+        ftx -= ct * vtx
+        fty -= ct * vty
+        ftz -= ct * vtz
+    e_el, loss = spring_energy(vtx, vty, vtz, ftx, fty, ftz, kt, dt, sx, sy, sz, s2)
+    return ftx, fty, ftz, e_el, loss, 0.0, sx, sy, sz, ok
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def coulomb_spring(nx, ny, nz, vtx, vty, vtz, fn, kt, ct, mu, dt, sx, sy, sz):
     """Return (ftx, fty, ftz, elastic_energy, damping_loss, friction_loss, sx, sy, sz).
 
