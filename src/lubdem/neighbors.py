@@ -290,6 +290,14 @@ def wall_keys(ids: np.ndarray, wall_pairs: np.ndarray, n_walls: int) -> np.ndarr
     return ids[wall_pairs[:, 0]].astype(np.int64) * max(n_walls, 1) + wall_pairs[:, 1]
 
 
+def _capacity(expected: int) -> int:
+    """Rows to allocate for a list expected to hold about ``expected`` entries (the last
+    build's count): a margin for growth, not a multiple of N. Rows past the count cost
+    resident memory once glibc serves the arrays from reused heap, which it zero-fills;
+    a list that outgrows this is built a second time (``_fill_sized``)."""
+    return int(1.25 * expected) + 16
+
+
 def _fill_sized(kernel, args, cap: int):
     """Run a list-building kernel, growing its output until the count fits (outside jit)."""
     while True:
@@ -326,13 +334,13 @@ class PairList:
 
     pairs: np.ndarray  # (cap, 2) int32 row indices, lower id first
     npairs: int
-    hist: np.ndarray  # (cap, HIST_SIZE) float64 history (``generate.Layout``; the film's last)
+    hist: np.ndarray  # (npairs, HIST_SIZE) float64 history (``generate.Layout``; the film's last)
     x_ref: np.ndarray  # (n, dim) positions at the last build [m]
     skin: float  # [m]
     builds: int = 0
     wall_pairs: np.ndarray = None  # (capw, 2) int32 (particle row, wall index)
     nwall: int = 0
-    wall_hist: np.ndarray = None  # (capw, HIST_SIZE) float64 history
+    wall_hist: np.ndarray = None  # (nwall, HIST_SIZE) float64 history
     wall_ref_time: float = 0.0  # time of the last build [s] (where the walls were then)
     _bins: tuple | None = field(default=None, repr=False, compare=False)
 
@@ -408,16 +416,16 @@ class PairList:
         lo, cell_size, ncell = cell_grid(x, cutoff, lo_domain, box_len)
         pairs, npairs = _fill_sized(
             build_pair_list, (x, radius, ptype, ids, gap_range, self.skin, lo, cell_size, ncell,
-                              box_len), max(self.pairs.shape[0], 8 * n, 16))
-        hist = np.zeros((pairs.shape[0], self.hist.shape[1]))
+                              box_len), _capacity(self.npairs if self.builds else 4 * n))
+        hist = np.zeros((npairs, self.hist.shape[1]))
         _carry_history(old_keys, old_rows, self.hist, pair_keys(ids, pairs[:npairs]), hist)
         pad = (float(radius.max()) if n else 0.0) + float(gap_range.max()) + self.skin
         bins = self._wall_bins(at, pad, cutoff)
         wpairs, nwall = _fill_sized(
             build_wall_list, (x, radius, ptype, at.kind, at.geom, at.topo, at.vstart, at.vtris,
                               np.asarray(wall_type, np.int32), gap_range, self.skin, *bins),
-            max(self.wall_pairs.shape[0], n, 16))
-        whist = np.zeros((wpairs.shape[0], self.hist.shape[1]))
+            _capacity(self.nwall if self.builds else n))
+        whist = np.zeros((nwall, self.hist.shape[1]))
         _carry_history(old_wkeys, old_wrows, self.wall_hist, wall_keys(ids, wpairs[:nwall],
                                                                         n_walls), whist)
         self.pairs, self.npairs, self.hist = pairs, npairs, hist
