@@ -85,6 +85,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 try:
     import lubdem  # noqa: F401
@@ -115,7 +116,11 @@ CONTACT_MODELS: dict[str, dict] = {
     # The rough film with the exact resistance over the same shell (its G read from a table).
     "lubrication_rough_exact": {"model": "lubrication_rough", "restitution": 0.5,
                                 "wet_friction": 0.5, "stiffness": 1e4, "resistance": "exact"},
+    # Hertz-Mindlin, the grains and walls of one glass-like material (below).
+    "hertz_mindlin": {"model": "hertz_mindlin", "restitution": 0.5, "friction": 0.5},
 }
+#: Material keys of the grains and the walls, per benchmark model that needs them.
+MATERIAL_BY_MODEL = {"hertz_mindlin": {"youngs_modulus": 5e8, "poisson_ratio": 0.3}}
 #: Fluid and lubrication shell [m] of the grains, for the lubricated models.
 FLUID = {"viscosity": 1e-3, "density": 1000.0}
 FLUID_BY_MODEL = {"lubrication_rough": FLUID, "lubrication_rough_exact": FLUID,
@@ -143,12 +148,51 @@ def block_shape(n: int, per_layer) -> tuple[int, int, int]:
     return best[1]
 
 
-def lattice(n: int, kind: str, radius: float, mass: float, k_n: float):
+class Springs(NamedTuple):
+    """The elastic normal force of the bed's contacts, F = k delta^power [N] for an overlap
+    delta [m]: a linear spring (power 1) or Hertz's law (power 3/2), with its own k for a
+    grain-grain and a grain-wall contact."""
+
+    k_pair: float
+    k_wall: float
+    power: float = 1.0
+
+    def pair_overlap(self, force):
+        return (force / self.k_pair) ** (1.0 / self.power)
+
+    def wall_overlap(self, force):
+        return (force / self.k_wall) ** (1.0 / self.power)
+
+    def wall_balancing(self, delta: float, factor: float = 1.0) -> float:
+        """The wall overlap [m] that carries ``factor`` times the force of a pair overlap
+        ``delta`` [m] (exactly factor * delta for a linear spring of one k)."""
+        q = 1.0 / self.power
+        return factor**q * (self.k_pair / self.k_wall) ** q * delta
+
+
+def springs_for(model: str, radius: float) -> Springs:
+    """The bed's springs under benchmark model ``model`` (grains and walls of one material)."""
+    contact = CONTACT_MODELS[model]
+    if contact["model"] == "hertz_mindlin":
+        from lubdem.contact.hertz_mindlin import effective_moduli
+
+        m = MATERIAL_BY_MODEL[model]
+        e_star, _ = effective_moduli(m["youngs_modulus"], m["poisson_ratio"],
+                                     m["youngs_modulus"], m["poisson_ratio"])
+        # F = (4/3) E* sqrt(R*) delta^(3/2); R* = r/2 for a pair, r for a wall
+        k = 4.0 / 3.0 * e_star
+        return Springs(k * math.sqrt(0.5 * radius), k * math.sqrt(radius), 1.5)
+    k_n = contact.get("stiffness")
+    if k_n is None:
+        raise ValueError(f"the lattice set-up needs model '{model}''s 'stiffness' [N/m]")
+    return Springs(k_n, k_n)
+
+
+def lattice(n: int, kind: str, radius: float, mass: float, springs: Springs):
     """Positions (n, 3) of a bed in static equilibrium and the box (lo, hi) of walls fitting it.
 
-    Contacts are linear springs k_n, so an overlap carries force k_n * overlap. Lateral
-    contacts are pre-compressed by LATERAL_OVERLAP * d, the walls by what balances them, and
-    the contacts below each layer by the weight resting on them.
+    Lateral contacts are pre-compressed by LATERAL_OVERLAP * d, the walls by what balances
+    them, and the contacts below each layer by the weight resting on them (``springs``).
     """
     d = 2.0 * radius
     w = mass * GRAVITY  # grain weight [N]
@@ -172,13 +216,15 @@ def lattice(n: int, kind: str, radius: float, mass: float, k_n: float):
         z = np.empty(n)
         for m in range(layers):
             at = iz == m
-            z[at] = ((radius if m == 0 else z[(m - 1) * per_layer + col[at]] + d)
-                     - (c[at] - m) * w / k_n)
+            load = (c[at] - m) * w
+            z[at] = (radius - springs.wall_overlap(load) if m == 0 else
+                     z[(m - 1) * per_layer + col[at]] + d - springs.pair_overlap(load))
+        dw = springs.wall_balancing(delta)  # the side walls balance the lateral contacts
         x = np.empty((n, 3))
-        x[:, 0] = radius - delta + a * ix  # the wall overlaps the outer grain by delta
-        x[:, 1] = radius - delta + a * iy
+        x[:, 0] = radius - dw + a * ix
+        x[:, 1] = radius - dw + a * iy
         x[:, 2] = z
-        hi_xy = radius - delta + a * (side - 1) + radius - delta
+        hi_xy = radius - dw + a * (side - 1) + radius - dw
         if rem:  # top-layer grains at a wall just touch it (no neighbour balances a push)
             x[full * per_layer:, :2] = np.clip(x[full * per_layer:, :2], radius, hi_xy - radius)
         return x, np.zeros(3), np.array([hi_xy, hi_xy, z.max() + radius + d]), (side, side, layers)
@@ -202,13 +248,13 @@ def lattice(n: int, kind: str, radius: float, mass: float, k_n: float):
         # it: force W / (2 sqrt 2), overlap that / k_n (walls take what edge grains lack).
         load = np.array([counts[m:].sum() / counts[m] for m in range(layers)]) * w
         z = np.empty(layers)
-        z[0] = radius - load[0] / k_n  # floor contact
+        z[0] = radius - springs.wall_overlap(load[0])  # floor contact
         for m in range(1, layers):
-            dist = d - load[m] / (2.0 * math.sqrt(2.0)) / k_n
+            dist = d - springs.pair_overlap(load[m] / (2.0 * math.sqrt(2.0)))
             z[m] = z[m - 1] + math.sqrt(dist * dist - s_xy * s_xy)
         # An edge grain has two compressed in-layer contacts pushing it into the wall, each
-        # with a k_n delta / sqrt 2 normal component: the wall overlap is sqrt 2 delta.
-        dw = math.sqrt(2.0) * delta
+        # with a normal component 1 / sqrt 2 of its force: the wall carries sqrt 2 of it.
+        dw = springs.wall_balancing(delta, math.sqrt(2.0))
         x = np.empty((n, 3))
         x[:, 0] = radius - dw + s_xy * sites[:, 0]
         x[:, 1] = radius - dw + s_xy * sites[:, 1]
@@ -228,21 +274,19 @@ def make_simulation(n: int, threads: int, model: str, kind: str, energy_budget: 
     lubricated = model.startswith("lubrication")
     radius = 0.5 * DIAMETER
     mass = 4.0 / 3.0 * math.pi * radius**3 * DENSITY
-    k_n = contact.get("stiffness")
-    if k_n is None:
-        raise ValueError("the lattice set-up needs the contact's 'stiffness' [N/m]")
     # The lattice balances the grains' weight: in water, their buoyant weight.
     buoyant = lubricated and FLUID_BY_MODEL[model].get("buoyancy", True)
     weighed = mass * (1.0 - FLUID["density"] / DENSITY) if buoyant else mass
-    x, lo, hi, shape = lattice(n, kind, radius, weighed, k_n)
+    x, lo, hi, shape = lattice(n, kind, radius, weighed, springs_for(model, radius))
+    material = MATERIAL_BY_MODEL.get(model, {})
     centre = (0.5 * (lo + hi)).tolist()
     cfg = parse_config({
         "run": {"dim": 3, "duration": 1.0, "threads": threads, "gravity": [0.0, 0.0, -GRAVITY],
                 "vtk": False, "energy_budget": energy_budget},
         "domain": {"lo": lo.tolist(), "hi": hi.tolist(), "walls": True, "wall_material": "wall"},
-        "materials": [{"name": "grain", "density": DENSITY,
+        "materials": [{"name": "grain", "density": DENSITY, **material,
                        **({"lubrication_shell": SHELL} if lubricated else {})},
-                      {"name": "wall"}],
+                      {"name": "wall", **material}],
         **({"fluid": FLUID_BY_MODEL[model]} if lubricated else {}),
         "contact": contact,
         # One placeholder grain: the builder derives dt, skin, walls and gravity from it;

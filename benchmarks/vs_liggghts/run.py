@@ -43,7 +43,9 @@ What it measures
     the same grains, law and time step, list rebuilds every hundred steps or so, throughput
     and memory per particle of both codes, the rebuilds each counted over the timed steps,
     and a statistical check of the final states (kinetic energy, centre of mass, mean
-    velocity). ``--scaling`` instead measures lubdem's one-thread throughput for N = 1e3,
+    velocity). ``--hertz`` adds the same settled bed under Hertz-Mindlin (lubdem
+    ``hertz_mindlin`` against LIGGGHTS ``model hertz tangential history``, see the parameter
+    mapping) after the Kelvin-Voigt beds. ``--scaling`` instead measures lubdem's one-thread throughput for N = 1e3,
     1e4, 1e5, 1e6 (``--scaling-n``), prints a table and plots it to ``scaling.png`` next to
     this script. ``--profile`` instead times the parts of one lubdem step at N = 1e5
     (``--profile-n``).
@@ -97,6 +99,15 @@ Parameter mapping
     type pairs; ``ktToKnUser on`` gives k_t = 2/7 k_n; ``tangential_damping off`` drops
     LIGGGHTS' default gamma_t = gamma_n.
 
+    Hertz-Mindlin (``--hertz``): lubdem ``contact = {model = "hertz_mindlin", restitution =
+    0.5, friction = 0.5}`` with ``youngs_modulus = 5e8`` Pa and ``poisson_ratio = 0.3`` for the
+    grains and the walls (``dem_throughput.MATERIAL_BY_MODEL``); LIGGGHTS ``pair_style gran
+    model hertz tangential history`` with the same youngsModulus, poissonsRatio,
+    coefficientRestitution and coefficientFriction and its default tangential damping (the
+    normal one, while sticking), which is lubdem's ``hertz_mindlin`` law. The lattice is built
+    in equilibrium for Hertz's law (k = 4/3 E* sqrt(R*), overlap to the power 1.5); dt is
+    lubdem's automatic step for that law (8.7e-7 s), used by both.
+
     Remaining differences: LIGGGHTS rotates the tangential spring by projection only (lubdem
     also restores its length), and lubdem weights the dashpot by the in-contact fraction of
     the step at the first and last step of a contact, which makes its restitution second
@@ -116,6 +127,8 @@ Command
     python benchmarks/vs_liggghts/run.py                  # tables, about 2 minutes
     python benchmarks/vs_liggghts/run.py --json           # one JSON object per size
     python benchmarks/vs_liggghts/run.py --flowing        # flowing cases, about 15 minutes
+    python benchmarks/vs_liggghts/run.py --n 10000 --no-threads --no-lubrication --hertz
+                                                          # Hertz bed beside the KV bed
     python benchmarks/vs_liggghts/run.py --scaling        # lubdem 1e3..1e6, scaling.png
     python benchmarks/vs_liggghts/run.py --profile        # where one lubdem step goes
 
@@ -161,6 +174,11 @@ LATTICE = "sc"
 POISSON = 0.3  # LIGGGHTS poissonsRatio (any value: the Young's moduli absorb it)
 CHAR_VELOCITY = 1.0  # LIGGGHTS characteristicVelocity [m/s] (likewise)
 BASELINE_N = bench.BASELINE_N
+#: lubdem's benchmark model (dem_throughput) that each LIGGGHTS model is compared with.
+LUBDEM_MODEL = {"hooke/stiffness": "kelvin_voigt", "hooke": "kelvin_voigt",
+                "hertz": "hertz_mindlin"}
+HERTZ = bench.CONTACT_MODELS["hertz_mindlin"]
+HERTZ_MATERIAL = bench.MATERIAL_BY_MODEL["hertz_mindlin"]
 #: The lubricated lubdem cases (dem_throughput model -> key prefix in the JSON extras): the
 #: film alone (only the contact model differs from the Kelvin-Voigt bed), and the same in water
 #: (with the fluid's drag and buoyancy on the grains, as the earlier versions measured).
@@ -230,6 +248,18 @@ def liggghts_materials(model: str) -> tuple[str, str, dict]:
             f"{mu} {mu} {mu} {mu}"])
         summary = {"kn": K_N, "kt": kt, "gamman_pair": g_pair, "gamman_wall": g_wall}
         return fixes, "tangential_damping off", summary
+    if model == "hertz":
+        # LIGGGHTS' defaults (tangential damping on while sticking) are lubdem's hertz_mindlin.
+        y, nu = HERTZ_MATERIAL["youngs_modulus"], HERTZ_MATERIAL["poisson_ratio"]
+        e, mu = HERTZ["restitution"], HERTZ["friction"]
+        fixes = "\n".join([
+            f"fix m1 all property/global youngsModulus peratomtype {y!r} {y!r}",
+            f"fix m2 all property/global poissonsRatio peratomtype {nu} {nu}",
+            f"fix m3 all property/global coefficientRestitution peratomtypepair 2 "
+            f"{e} {e} {e} {e}",
+            f"fix m4 all property/global coefficientFriction peratomtypepair 2 "
+            f"{mu} {mu} {mu} {mu}"])
+        return fixes, "", {"youngs_modulus": y, "poisson": nu, "restitution": e, "friction": mu}
     raise ValueError(f"unknown LIGGGHTS model '{model}'")
 
 
@@ -514,7 +544,7 @@ def run_liggghts(args, work: Path, tag: str, script: str, what: str) -> tuple[di
 
 def spawn_liggghts(n: int, dt: float, model: str, args, work: Path) -> dict:
     steps = steps_for(n, args)
-    x, lo, hi, shape = bench.lattice(n, LATTICE, RADIUS, MASS, K_N)
+    x, lo, hi, shape = bed_lattice(n, LUBDEM_MODEL[model])
     data = work / f"bed_{n}.data"
     write_liggghts_data(data, x, lo, hi)
     del x
@@ -544,6 +574,12 @@ def spawn_liggghts(n: int, dt: float, model: str, args, work: Path) -> dict:
     return res
 
 
+def bed_lattice(n: int, model: str):
+    """The settled bed's lattice for lubdem benchmark model ``model`` (positions, lo, hi,
+    shape), the same for both codes."""
+    return bench.lattice(n, LATTICE, RADIUS, MASS, bench.springs_for(model, RADIUS))
+
+
 # -- same physics? -------------------------------------------------------------------------------
 def bed_checks(state: dict, lo, hi) -> dict:
     """Contacts per grain, wall contacts per grain and largest speed of a final state; the same
@@ -561,10 +597,10 @@ def bed_checks(state: dict, lo, hi) -> dict:
             "max_speed": float(np.linalg.norm(state["v"], axis=1).max())}
 
 
-def position_difference(a: dict, b: dict) -> float:
-    """Largest |x_a - x_b| [m] over grains matched by id."""
-    xa = a["x"][np.argsort(a["id"])]
-    xb = b["x"][np.argsort(b["id"])]
+def position_difference(a: dict, b: dict, key: str = "x") -> float:
+    """Largest |x_a - x_b| [m] over grains matched by id (of ``key``: "v" for velocities)."""
+    xa = a[key][np.argsort(a["id"])]
+    xb = b[key][np.argsort(b["id"])]
     return float(np.linalg.norm(xa - xb, axis=1).max())
 
 
@@ -820,7 +856,7 @@ def compare(args) -> None:
             machine_runs.append((n, lay, machines[lay]))
         lub = ({} if args.no_lubrication else
                {model: spawn_lubdem(n, 1, model, args, work) for model in LUBRICATED})
-        _, lo, hi, _ = bench.lattice(n, LATTICE, RADIUS, MASS, K_N)
+        _, lo, hi, _ = bed_lattice(n, "kelvin_voigt")
 
         def bpp(r, b):
             return (r["peak_rss_bytes"] - b["peak_rss_bytes"]) / (n - BASELINE_N)
@@ -880,6 +916,11 @@ def compare(args) -> None:
             print("# " + json.dumps(extra), file=sys.stderr, flush=True)
         else:
             say(f"# n = {n} done ({kv1['block_steps'] * args.blocks} timed steps)")
+    hertz = hertz_beds(args, work, say) if args.hertz else []
+    if args.json:
+        for h in hertz:
+            print(json.dumps(h["row"]), flush=True)
+            print("# " + json.dumps(h["extra"]), file=sys.stderr, flush=True)
     load1 = os.getloadavg()
     for n, lay, m in machine_runs:
         say(f"# machine, next to n = {n}, two threads / one thread ({lay}): pure arithmetic "
@@ -956,6 +997,8 @@ def compare(args) -> None:
             print("# lubdem one thread: lubrication_rough (0.1 mm shells, mu = 1e-3 Pa s) "
                   "against Kelvin-Voigt; film only: the contact model alone changed; in water: "
                   "also the water's drag and buoyancy on every grain (a Re**0.687 per grain)")
+        if hertz:
+            print_hertz(hertz)
         print(f"# p-steps/s: particle-steps per second, median of {args.blocks} timed blocks; "
               f"spread: (max - min) / median of the blocks; B/part: (peak RSS at N - at N = "
               f"{BASELINE_N}) / (N - {BASELINE_N}), peak RSS (VmHWM) read when the timed "
@@ -968,6 +1011,59 @@ def compare(args) -> None:
               f"case adds up to 1, 2 for two threads); {other_load(cpu0)}")
     if not args.keep:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def hertz_beds(args, work: Path, say) -> list[dict]:
+    """The settled bed under Hertz-Mindlin: lubdem ``hertz_mindlin`` (one thread) against
+    LIGGGHTS ``model hertz tangential history`` (serial) at each ``--n``, from the same
+    lattice (in static equilibrium for Hertz's law) and time step: one row per size with the
+    JSON keys of the Kelvin-Voigt bed (``case`` = ``settled_bed_hertz``) plus the checks."""
+    say("# Hertz mapping: " + json.dumps(liggghts_materials("hertz")[2]))
+    warm = spawn_lubdem(BASELINE_N, 1, "hertz_mindlin", args, work, steps=2 * args.blocks)
+    dt = warm["dt"]
+    say(f"# Hertz dt = {dt:.6g} s (lubdem's automatic step at impact_speed 1 m/s, used by both)")
+    base = (spawn_lubdem(BASELINE_N, 1, "hertz_mindlin", args, work),
+            spawn_liggghts(BASELINE_N, dt, "hertz", args, work))
+    rows = []
+    for n in args.n:
+        lub = spawn_lubdem(n, 1, "hertz_mindlin", args, work)
+        lig = spawn_liggghts(n, dt, "hertz", args, work)
+        _, lo, hi, _ = bed_lattice(n, "hertz_mindlin")
+        row = {"case": "settled_bed_hertz", "n": n,
+               "lubdem_particle_steps_per_s": lub["particle_steps_per_s"],
+               "liggghts_particle_steps_per_s": lig["particle_steps_per_s"],
+               "ratio": lub["particle_steps_per_s"] / lig["particle_steps_per_s"]}
+        for code, r, b in (("lubdem", lub, base[0]), ("liggghts", lig, base[1])):
+            row[f"{code}_bytes_per_particle"] = ((r["peak_rss_bytes"] - b["peak_rss_bytes"])
+                                                 / (n - BASELINE_N))
+        extra = {"n": n, "dt": dt, "steps": lub["block_steps"] * args.blocks,
+                 "lubdem_spread": lub["spread"], "liggghts_spread": lig["spread"],
+                 "lubdem_check": bed_checks(lub["state"], lo, hi),
+                 "liggghts_check": bed_checks(lig["state"], lo, hi),
+                 "rebuilds_timed": [lub["rebuilds_timed"], lig["rebuilds_timed"]],
+                 "max_position_difference_m": position_difference(lub["state"], lig["state"]),
+                 "max_velocity_difference_m_per_s": position_difference(
+                     lub["state"], lig["state"], "v")}
+        rows.append({"row": row, "extra": extra})
+    return rows
+
+
+def print_hertz(rows: list[dict]) -> None:
+    print(f"\n{'n':>8} {'Hertz: lubdem':>14} {'LIGGGHTS hertz':>15} {'ratio':>6} "
+          f"{'lubdem B/p':>10} {'LIGGGHTS B/p':>12} {'Z lubdem':>8} {'Z LIG':>6} "
+          f"{'max|dx|':>8} {'max|dv|':>8}")
+    for h in rows:
+        r, e = h["row"], h["extra"]
+        print(f"{r['n']:>8} {r['lubdem_particle_steps_per_s']:>14.3e} "
+              f"{r['liggghts_particle_steps_per_s']:>15.3e} {r['ratio']:>6.2f} "
+              f"{r['lubdem_bytes_per_particle']:>10.0f} {r['liggghts_bytes_per_particle']:>12.0f} "
+              f"{e['lubdem_check']['z']:>8.3f} {e['liggghts_check']['z']:>6.3f} "
+              f"{e['max_position_difference_m']:>8.1e} "
+              f"{e['max_velocity_difference_m_per_s']:>8.1e}")
+    print("# Hertz-Mindlin settled bed (--hertz): lubdem hertz_mindlin, one thread, against "
+          "LIGGGHTS model hertz tangential history, serial; same lattice (in equilibrium for "
+          "Hertz's law), relaxation and dt; max|dx| [m], max|dv| [m/s]: largest differences "
+          "between the codes' final states, grain by grain")
 
 
 def scaling(args) -> None:
@@ -1046,6 +1142,8 @@ def main(argv=None) -> None:
                     default=THREADING_LAYERS,
                     help="Numba threading layers for the two-thread tests")
     ap.add_argument("--no-lubrication", action="store_true", help="skip lubrication_rough")
+    ap.add_argument("--hertz", action="store_true",
+                    help="also the Hertz-Mindlin bed against LIGGGHTS model hertz")
     ap.add_argument("--json", action="store_true", help="one JSON object per size on stdout")
     ap.add_argument("--keep", action="store_true", help="keep the work directory")
     ap.add_argument("--scaling", action="store_true", help="lubdem scaling study instead")
