@@ -121,6 +121,58 @@ def test_a_wall_rotates_and_translates_about_its_centre():
     assert w.shift(0.0, 1.0) == pytest.approx(0.5 + math.pi / 2 * math.hypot(1.1, 0.05))
 
 
+def test_a_wall_follows_its_motion_series():
+    """Velocity and angular velocity linear between the series' times, held beyond them; the
+    pose is their integral from t = 0, exactly."""
+    from lubdem.walls.motion import motion_series
+    w = Walls()
+    series = motion_series([0.0, 1.0], [[0, 0, 0], [0, 0, 1.0]],
+                           [[0, 0, 0], [0, 0, math.pi]], name="blade")
+    w.add_rectangle([1.0, 0.0, 0.0], [0, 0, 1], [0.2, 0.1], axis=[1, 0, 0], center=[0, 0, 0],
+                    motion=series, name="blade")
+    at = w.at(1.0)  # lifted by 0.5 m, turned by pi/2 about z
+    assert at.geom[0, geo.P0:geo.P0 + 3] == pytest.approx([0.0, 1.0, 0.5], abs=1e-12)
+    assert at.geom[0, geo.D1:geo.D1 + 3] == pytest.approx([0.0, 1.0, 0.0], abs=1e-12)
+    assert w.point_velocity(1.0, 0, [0.0, 1.0, 0.5]) == pytest.approx([-math.pi, 0.0, 1.0])
+    at = w.at(2.0)  # then 1 m/s and pi rad/s held: 1.5 m and 3 pi/2 in all
+    assert at.geom[0, geo.P0:geo.P0 + 3] == pytest.approx([0.0, -1.0, 1.5], abs=1e-12)
+    assert w.point_velocity(0.5, 0, [0.0, 0.0, 0.0]) == pytest.approx([0.0, 0.0, 0.5])
+    # the shift bound takes the fastest row: 1 m/s plus pi rad/s times the reach
+    assert w.shift(0.0, 1.0) == pytest.approx(1.0 + math.pi * math.hypot(1.1, 0.05))
+    # a one-row series is the constant motion
+    const, one = Walls(), Walls()
+    const.add_plane([0, 0, 0], [0, 0, 1], velocity=[0.1, 0, 0.2], angular_velocity=[0, 0, 3])
+    one.add_plane([0, 0, 0], [0, 0, 1], motion=motion_series([5.0], [[0.1, 0, 0.2]],
+                                                             [[0, 0, 3]]))
+    for t in (0.0, 0.7, 9.0):
+        a, b = const.at(t), one.at(t)
+        assert np.allclose(a.geom, b.geom, rtol=1e-14, atol=1e-15)
+        assert np.allclose(a.center, b.center, rtol=1e-14, atol=1e-15)
+        assert np.array_equal(a.velocity, b.velocity) and np.array_equal(a.omega, b.omega)
+    # the arrays run.h5 keeps give the same walls
+    again = Walls.from_arrays(w.to_arrays())
+    assert np.array_equal(again.at(1.3).geom, w.at(1.3).geom)
+
+
+def test_a_sphere_rides_a_floor_that_follows_a_motion_series():
+    """A floor at rest, then ramped up to 5 cm/s, held, ramped down more gently than g
+    (times 2, 4, 6, 14 ms): the sphere resting on it rides along, and ends lifted by the
+    series' integral, 0.35 mm. (Ramped down faster than g, the sphere would fly off.)"""
+    from lubdem.walls.motion import motion_series
+    w = Walls()
+    w.add_plane([0, 0, 0], [0, 0, 1], name="lift", motion=motion_series(
+        [2e-3, 4e-3, 6e-3, 14e-3], [[0, 0, 0], [0, 0, 0.05], [0, 0, 0.05], [0, 0, 0]]))
+    sim = _sphere_on(w, [0.0, 0.0, R], dt=2e-6)
+    p = sim.state.particles
+    sim.run_steps(1000)  # settled on the floor at rest
+    z0 = p.x[0, 2]
+    sim.run_steps(1500)  # t = 5 ms: the floor at 5 cm/s
+    assert p.v[0, 2] == pytest.approx(0.05, rel=0.02)
+    sim.run_steps(6500)  # t = 18 ms: stopped 4 ms ago
+    assert p.x[0, 2] - z0 == pytest.approx(3.5e-4, rel=1e-3)
+    assert abs(p.v[0, 2]) < 1e-4
+
+
 def _sphere_on(walls, x0, *, dim=3, friction=0.3, e_d=0.5, v=None, omega=None, dt=2e-6,
                gravity=None):
     x = np.asarray([x0], float)
@@ -298,6 +350,21 @@ positions = [{[0.0] * (dim - 1) + [0.01]}]
     ('[[walls]]\nkind = "cylinder"\npoint = [0, 0, 0]\naxis = [1, 0, 0]\nradius = 1\n'
      'angular_velocity = [0, 1, 0]\nmaterial = "glass"', 3,
      "an infinite cylinder can rotate only about its own axis"),
+    ('[[walls]]\nkind = "plane"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\nvelocity = [0, 0, 1]\n'
+     'material = "glass"\nmotion = {times = [0, 1], velocity = [[0, 0, 0], [0, 0, 1]]}', 3,
+     "either as constants or in its motion series, not both"),
+    ('[[walls]]\nkind = "plane"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\nmaterial = "glass"\n'
+     'motion = {times = [0, 1, 2], velocity = [[0, 0, 0], [0, 0, 1]]}', 3,
+     "motion.velocity must give one finite vector for each of the 3 motion.times"),
+    ('[[walls]]\nkind = "plane"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\nmaterial = "glass"\n'
+     'motion = {times = [1, 0]}', 3, "motion.times must be increasing"),
+    ('[[walls]]\nkind = "disc"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\nradius = 1\n'
+     'material = "glass"\n'
+     'motion = {times = [0, 1], angular_velocity = [[0, 0, 1], [0, 1, 0]]}', 3,
+     "motion.angular_velocity must keep one axis"),
+    ('[[walls]]\nkind = "plane"\npoint = [0, 0]\nnormal = [0, 1]\nmaterial = "glass"\n'
+     'motion = {times = [0], angular_velocity = [[1, 0, 0]]}', 2,
+     "walls[0].angular_velocity: in 2D only about z"),
 ])
 def test_bad_walls_are_refused_in_one_line(walls, dim, message):
     from lubdem.builder import build
@@ -324,8 +391,8 @@ def test_wall_loads_reach_the_series_and_the_summary(tmp_path):
 
 
 def _moving_walls_config() -> str:
-    """test_restart's box of grains, shorter, with a rotating paddle, a sinking STL mesh and
-    a lid taken out mid-run."""
+    """test_restart's box of grains, shorter, with a rotating paddle, an STL mesh sinking by a
+    motion series and a lid taken out mid-run."""
     import tomli_w
 
     from test_restart import CONFIG
@@ -337,7 +404,9 @@ def _moving_walls_config() -> str:
          "normal": [1.0, 0.0, 0.0], "extents": [0.012, 0.006], "axis": [0.0, 1.0, 0.0],
          "angular_velocity": [0.0, 0.0, 30.0], "material": "steel"},
         {"kind": "mesh", "name": "ramp", "file": "meshes/ramp.stl", "scale": 1e-3,
-         "offset": [0.0, 0.0, 0.01], "velocity": [0.0, 0.0, -0.05], "material": "steel"},
+         "offset": [0.0, 0.0, 0.01], "material": "steel",
+         "motion": {"times": [0.0, 0.02, 0.05],
+                    "velocity": [[0.0, 0.0, -0.05], [0.0, 0.0, -0.08], [0.0, 0.0, 0.0]]}},
         {"kind": "disc", "name": "lid", "point": [0.01, 0.01, 0.011],
          "normal": [0.0, 0.0, 1.0], "radius": 0.004, "remove_at": 0.03, "material": "steel"},
     ]

@@ -18,6 +18,7 @@ from lubdem.simulation import Gravity, RunState, Simulation, System, automatic_t
 from lubdem.state import ParticleState
 from lubdem.walls import Domain, Walls
 from lubdem.walls.mesh import Mesh, read_stl, transformed
+from lubdem.walls.motion import motion_series
 
 
 def _pad3(vec, fill=0.0):
@@ -265,7 +266,9 @@ def add_wall(walls: Walls, w, type: int, *, name: str, dim: int) -> None:
     if w.kind == "box":
         walls.add_box(w.lo, w.hi, dim=dim, type=type, name=name)
         return
-    motion = {"velocity": w.velocity, "angular_velocity": w.angular_velocity,
+    series = None if w.motion is None else motion_series(
+        w.motion.times, w.motion.velocity, w.motion.angular_velocity, name=name)
+    motion = {"velocity": w.velocity, "angular_velocity": w.angular_velocity, "motion": series,
               "center": w.center, "remove_at": w.remove_at, "type": type, "name": name}
     if w.kind == "plane":
         walls.add_plane(w.point, w.normal, **motion)

@@ -240,6 +240,16 @@ def _default_solid(value):
 
 
 # -- geometry ----------------------------------------------------------------------------------
+class WallMotionConfig(_Strict):
+    """A wall's motion as a time series (``walls.motion``): its velocity and angular velocity
+    (about ``center``) at ``times``, linear between them, held before the first and after
+    the last; the wall's pose is their integral from t = 0."""
+
+    times: list[float]  # [s], increasing
+    velocity: list[Vec] | None = None  # [m/s], one per time
+    angular_velocity: list[Vec3] | None = None  # [rad/s], one per time, all along one axis
+
+
 class _WallBase(_Strict):
     """What every wall has: a material (its contact and its films' shell), a name (its
     columns in the outputs) and a prescribed rigid motion."""
@@ -251,6 +261,8 @@ class _WallBase(_Strict):
     angular_velocity: Vec3 | None = None
     center: Vec | None = None  # centre of rotation at t = 0 [m]; default the wall's point
     remove_at: PosFloat | None = None  # time [s] at which the wall is taken out (an orifice opens)
+    #: a time series of velocity and angular velocity instead of the constant ones
+    motion: WallMotionConfig | None = None
 
 
 class PlaneWallConfig(_WallBase):
@@ -605,10 +617,13 @@ class Config(_Strict):
                                                       or w.length is not None):
                 raise ValueError(f"walls[{k}]: in 2D a cylinder is a circle: axis = [0, 0, 1] "
                                  "and no length")
-            spin = getattr(w, "angular_velocity", None)
-            if dim == 2 and spin is not None and spin[:2] != [0.0, 0.0]:
-                raise ValueError(f"walls[{k}].angular_velocity: in 2D only about z "
-                                 f"([0, 0, w]), got {spin}")
+            motion = getattr(w, "motion", None)
+            spins = [getattr(w, "angular_velocity", None),
+                     *((motion.angular_velocity or []) if motion is not None else [])]
+            for spin in spins:
+                if dim == 2 and spin is not None and spin[:2] != [0.0, 0.0]:
+                    raise ValueError(f"walls[{k}].angular_velocity: in 2D only about z "
+                                     f"([0, 0, w]), got {spin}")
         wall_names = [w.name for w in self.walls if w.name]
         if len(set(wall_names)) != len(wall_names):
             raise ValueError(f"walls: two walls share a name in {wall_names}")

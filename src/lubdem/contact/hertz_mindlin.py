@@ -27,6 +27,10 @@ Mindlin's stiffness changes with the overlap while the spring xi is held, so 0.5
 changes without work: that change is booked with the tangential damping loss (it can be
 negative, as in every incremental Mindlin spring), so the energy budget closes. History: the
 spring (slots 0-2) and the k_t of the last step (slot 3).
+
+``hertz_mindlin_common`` is the common path the contact loop vectorises (a contact that sticks
+without a spring rescale, or none): the same expressions, bit for bit, through the helpers it
+shares with ``hertz_mindlin_pair``.
 """
 
 from __future__ import annotations

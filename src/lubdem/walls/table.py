@@ -18,7 +18,8 @@ from typing import NamedTuple
 import numpy as np
 
 from lubdem.walls import geometry as geo
-from lubdem.walls.motion import place_elements, rotation
+from lubdem.walls.motion import (place_elements, rotation, series_integral,
+                                 series_value)
 
 #: |omega x d| below this fraction of |omega| |d|: the rotation leaves a surface of revolution
 #: (or a plane, about its normal) in place.
@@ -81,6 +82,13 @@ class Walls:
     omega: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # [rad/s]
     center: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # at t = 0 [m]
     remove_at: np.ndarray = field(default_factory=lambda: np.zeros(0))  # [s] (inf: never)
+    # Time series of motion (``walls.motion``): body b's are the rows
+    # series_start[b]:series_start[b + 1] of the times [s], velocities [m/s] and angular
+    # velocities [rad/s] (none: its constant velocity and omega).
+    series_start: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
+    series_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    series_velocity: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    series_omega: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     #: How far [m] from its centre the body's geometry reaches, for the bound on how far a
     #: rotation moves it (0 where the rotation leaves it in place).
     reach: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -101,7 +109,7 @@ class Walls:
 
     # -- building ------------------------------------------------------------------------
     def _add_body(self, name: str, kinds, rows, *, type: int, velocity, angular_velocity,
-                  center, remove_at, reach: float, topo=None) -> None:
+                  center, remove_at, reach: float, motion=None, topo=None) -> None:
         if name in self.names:
             raise ValueError(f"two walls are named '{name}': give each a name of its own")
         b = self.bodies
@@ -119,9 +127,25 @@ class Walls:
         self.center = np.vstack([self.center, center])
         self.remove_at = np.append(self.remove_at, remove_at)
         self.reach = np.append(self.reach, reach)
+        if motion is not None:  # (its rows go last: this body is the last one)
+            self.series_times = np.append(self.series_times, motion.times)
+            self.series_velocity = np.vstack([self.series_velocity, motion.velocity])
+            self.series_omega = np.vstack([self.series_omega, motion.omega])
+        self.series_start = np.append(self.series_start,
+                                      self.series_times.shape[0]).astype(np.int64)
         self._static = self._motion_summary = self._placed = None
 
-    def _motion(self, name, velocity, angular_velocity, center, point, remove_at):
+    def _motion(self, name, velocity, angular_velocity, motion, center, point, remove_at):
+        """(v, w, centre, removal time) of a new body. With a time series ``motion``
+        (``motion.MotionSeries``) v and w are its fastest rows: they bound its surface's
+        speed and decide, as a constant motion would, whether the rotation is allowed and
+        leaves the body in place (a series keeps one axis)."""
+        if motion is not None:
+            if velocity is not None or angular_velocity is not None:
+                raise ValueError(f"wall '{name}': give velocity and angular_velocity either "
+                                 "as constants or in its motion series, not both")
+            velocity, angular_velocity = (rows[np.argmax(np.linalg.norm(rows, axis=1))]
+                                          for rows in (motion.velocity, motion.omega))
         v = _vec3(velocity if velocity is not None else (0, 0, 0), "velocity", name)
         w = _vec3(angular_velocity if angular_velocity is not None else (0, 0, 0),
                   "angular_velocity", name)
@@ -132,19 +156,20 @@ class Walls:
         return v, w, c, t_off
 
     def add_plane(self, point, normal, *, velocity=None, angular_velocity=None, center=None,
-                  remove_at=None, type: int = 0, name: str = "") -> None:
+                  remove_at=None, motion=None, type: int = 0, name: str = "") -> None:
         """An infinite plane through ``point`` [m], ``normal`` into the particles' side. It
         may rotate only about its normal (it then stays in place and moves what touches it)."""
         name = name or f"wall{self.bodies}"
         p, n = _vec3(point, "point", name), _unit(normal, "normal", name)
-        v, w, c, t_off = self._motion(name, velocity, angular_velocity, center, p, remove_at)
+        v, w, c, t_off = self._motion(name, velocity, angular_velocity, motion, center, p,
+                                      remove_at)
         if np.any(w) and not _parallel(w, n):
             raise ValueError(f"wall '{name}': an infinite plane can rotate only about its "
                              f"normal")
         row = np.zeros(geo.NG)
         row[geo.P0:geo.P0 + 3], row[geo.D0:geo.D0 + 3] = p, n
         self._add_body(name, [geo.PLANE], row, type=type, velocity=v, angular_velocity=w,
-                       center=c, remove_at=t_off, reach=0.0)
+                       center=c, remove_at=t_off, motion=motion, reach=0.0)
 
     def add_box(self, lo, hi, *, dim: int, type: int = 0, name: str = "box",
                 skip_axes: tuple[bool, ...] = ()) -> None:
@@ -159,8 +184,8 @@ class Walls:
             self.add_plane(hi[:dim], -e, type=type, name=f"{name}_hi{'xyz'[a]}")
 
     def add_rectangle(self, point, normal, extents, *, axis=None, velocity=None,
-                      angular_velocity=None, center=None, remove_at=None, type: int = 0,
-                      name: str = "") -> None:
+                      angular_velocity=None, center=None, remove_at=None, motion=None,
+                      type: int = 0, name: str = "") -> None:
         """A two-sided rectangle centred on ``point`` [m] with full ``extents`` [m] along
         ``axis`` (in its plane; default the direction of x, or y, projected on it) and along
         normal x axis."""
@@ -176,7 +201,8 @@ class Walls:
         if np.linalg.norm(u) < 1e-9:
             raise ValueError(f"wall '{name}': axis must not be along the normal")
         u /= np.linalg.norm(u)
-        v, w, c, t_off = self._motion(name, velocity, angular_velocity, center, p, remove_at)
+        v, w, c, t_off = self._motion(name, velocity, angular_velocity, motion, center, p,
+                                      remove_at)
         half = 0.5 * ext
         corners = [p + su * half[0] * u + sv * half[1] * np.cross(n, u)
                    for su in (-1, 1) for sv in (-1, 1)]
@@ -185,11 +211,11 @@ class Walls:
         row[geo.P0:geo.P0 + 3], row[geo.D0:geo.D0 + 3], row[geo.D1:geo.D1 + 3] = p, n, u
         row[geo.S0], row[geo.S0 + 1] = half
         self._add_body(name, [geo.RECTANGLE], row, type=type, velocity=v, angular_velocity=w,
-                       center=c, remove_at=t_off, reach=reach)
+                       center=c, remove_at=t_off, motion=motion, reach=reach)
 
     def add_disc(self, point, normal, radius, *, inner_radius: float = 0.0, velocity=None,
-                 angular_velocity=None, center=None, remove_at=None, type: int = 0,
-                 name: str = "") -> None:
+                 angular_velocity=None, center=None, remove_at=None, motion=None,
+                 type: int = 0, name: str = "") -> None:
         """A two-sided disc of ``radius`` [m] centred on ``point`` [m]; with an
         ``inner_radius`` [m], an annulus (a plate with a round hole: a silo's floor)."""
         name = name or f"wall{self.bodies}"
@@ -198,7 +224,8 @@ class Walls:
             raise ValueError(f"wall '{name}': radius must be > 0 [m]")
         if not 0.0 <= inner_radius < radius:
             raise ValueError(f"wall '{name}': inner_radius must be >= 0 and below radius [m]")
-        v, w, c, t_off = self._motion(name, velocity, angular_velocity, center, p, remove_at)
+        v, w, c, t_off = self._motion(name, velocity, angular_velocity, motion, center, p,
+                                      remove_at)
         spins_in_place = _parallel(w, n) and _on_line(c, p, n, radius)
         reach = 0.0 if not np.any(w) or spins_in_place else np.linalg.norm(p - c) + radius
         row = np.zeros(geo.NG)
@@ -207,11 +234,11 @@ class Walls:
         row[geo.D1:geo.D1 + 3] /= np.linalg.norm(row[geo.D1:geo.D1 + 3])
         row[geo.S0], row[geo.S0 + 1] = radius, inner_radius
         self._add_body(name, [geo.DISC], row, type=type, velocity=v, angular_velocity=w,
-                       center=c, remove_at=t_off, reach=reach)
+                       center=c, remove_at=t_off, motion=motion, reach=reach)
 
     def add_revolution(self, point, axis, radius, *, end_radius=None, length=None,
                        inside: bool = True, velocity=None, angular_velocity=None, center=None,
-                       remove_at=None, type: int = 0, name: str = "") -> None:
+                       remove_at=None, motion=None, type: int = 0, name: str = "") -> None:
         """A cylinder (``end_radius`` None or equal to ``radius``) or a cone: the surface from
         ``point`` [m] along ``axis`` over ``length`` [m] (None: an infinite cylinder), of
         radius ``radius`` [m] at ``point`` and ``end_radius`` at the other end; the
@@ -231,7 +258,8 @@ class Walls:
                 raise ValueError(f"wall '{name}': length must be > 0 [m]")
             span = math.hypot(length, r1 - radius)
             da, dr, t_lo, t_hi = length / span, (r1 - radius) / span, 0.0, span
-        v, w, c, t_off = self._motion(name, velocity, angular_velocity, center, p, remove_at)
+        v, w, c, t_off = self._motion(name, velocity, angular_velocity, motion, center, p,
+                                      remove_at)
         spins_in_place = _parallel(w, ax) and _on_line(c, p, ax, max(radius, r1))
         if np.any(w) and not spins_in_place:
             if length is None:
@@ -246,10 +274,10 @@ class Walls:
         row[geo.S0:geo.S0 + geo.NSCALARS] = (0.0, radius, da, dr, t_lo, t_hi,
                                              1.0 if inside else -1.0)
         self._add_body(name, [geo.REVOLUTION], row, type=type, velocity=v, angular_velocity=w,
-                       center=c, remove_at=t_off, reach=reach)
+                       center=c, remove_at=t_off, motion=motion, reach=reach)
 
     def add_mesh(self, mesh, *, velocity=None, angular_velocity=None, center=None,
-                 remove_at=None, type: int = 0, name: str = "") -> None:
+                 remove_at=None, motion=None, type: int = 0, name: str = "") -> None:
         """A triangle mesh (``walls.mesh.Mesh``: vertices [m] and faces), two-sided, one
         contact per touching region (``geometry.mesh_contact``)."""
         from lubdem.walls import mesh as meshes
@@ -258,7 +286,7 @@ class Walls:
         meshes.check(mesh, name)
         rows, topo, vstart, vtris = meshes.elements(mesh)
         first = self.count
-        v, w, c, t_off = self._motion(name, velocity, angular_velocity, center,
+        v, w, c, t_off = self._motion(name, velocity, angular_velocity, motion, center,
                                       mesh.vertices.mean(axis=0), remove_at)
         reach = 0.0 if not np.any(w) else float(np.linalg.norm(mesh.vertices - c, axis=1).max())
         topo = topo.copy()
@@ -270,12 +298,13 @@ class Walls:
         self.vertex_triangles = np.concatenate([self.vertex_triangles,
                                                 vtris + first]).astype(np.int32)
         self._add_body(name, np.full(rows.shape[0], geo.TRIANGLE), rows, type=type,
-                       velocity=v, angular_velocity=w, center=c, remove_at=t_off, reach=reach,
-                       topo=topo)
+                       velocity=v, angular_velocity=w, center=c, remove_at=t_off, motion=motion,
+                       reach=reach, topo=topo)
 
     # -- as arrays (run.h5 keeps them, for drawing) --------------------------------------
     ARRAYS = ("kind", "ref", "body", "type", "topo", "vertex_start", "vertex_triangles",
-              "velocity", "omega", "center", "remove_at", "reach")
+              "velocity", "omega", "center", "remove_at", "reach", "series_start",
+              "series_times", "series_velocity", "series_omega")
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         d = {k: getattr(self, k) for k in self.ARRAYS}
@@ -285,7 +314,10 @@ class Walls:
     @classmethod
     def from_arrays(cls, d) -> "Walls":
         names = [n.decode() if isinstance(n, bytes) else str(n) for n in np.asarray(d["names"])]
-        return cls(**{k: np.asarray(d[k]) for k in cls.ARRAYS}, names=names)
+        arrays = {k: np.asarray(d[k]) for k in cls.ARRAYS if k in d}
+        # (files written before time series of motion have none: constant motion)
+        arrays.setdefault("series_start", np.zeros(len(names) + 1, np.int64))
+        return cls(**arrays, names=names)
 
     # -- at a time -----------------------------------------------------------------------
     def _summary(self) -> tuple:
@@ -320,15 +352,26 @@ class Walls:
                 kind = np.where(gone, geo.REMOVED, kind).astype(np.int32)
         geom = self.ref
         center = self.center
+        velocity, omega = self.velocity, self.omega
         if moving.any():
             center = self.center + self.velocity * t
             rot = np.stack([rotation(w, t) for w in self.omega])
+            series = np.flatnonzero(np.diff(self.series_start))
+            if series.size:
+                velocity, omega = velocity.copy(), omega.copy()
+            for b in series:
+                rows = slice(self.series_start[b], self.series_start[b + 1])
+                times = self.series_times[rows]
+                v, w = self.series_velocity[rows], self.series_omega[rows]
+                velocity[b], omega[b] = series_value(times, v, t), series_value(times, w, t)
+                center[b] = self.center[b] + series_integral(times, v, t)
+                rot[b] = rotation(series_integral(times, w, t), 1.0)
             if self._placed is None:  # the rows of bodies at rest are copied once
                 self._placed = self.ref.copy()
             geom = self._placed
             place_elements(self.ref, self.body, moving, rot, self.center, center, geom)
         return WallsAt(kind, geom, self.topo, self.vertex_start, self.vertex_triangles,
-                       self.velocity, self.omega, center)
+                       velocity, omega, center)
 
     def contacts(self, t: float, x: np.ndarray):
         """(dist (n, ne) [m], normal (n, ne, 3)) of the centres x (n, dim) with every element
