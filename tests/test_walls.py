@@ -364,7 +364,7 @@ positions = [{[0.0] * (dim - 1) + [0.01]}]
      "motion.angular_velocity must keep one axis"),
     ('[[walls]]\nkind = "plane"\npoint = [0, 0]\nnormal = [0, 1]\nmaterial = "glass"\n'
      'motion = {times = [0], angular_velocity = [[1, 0, 0]]}', 2,
-     "walls[0].angular_velocity: in 2D only about z"),
+     "walls[0].motion.angular_velocity: in 2D only about z"),
 ])
 def test_bad_walls_are_refused_in_one_line(walls, dim, message):
     from lubdem.builder import build

@@ -618,11 +618,12 @@ class Config(_Strict):
                 raise ValueError(f"walls[{k}]: in 2D a cylinder is a circle: axis = [0, 0, 1] "
                                  "and no length")
             motion = getattr(w, "motion", None)
-            spins = [getattr(w, "angular_velocity", None),
-                     *((motion.angular_velocity or []) if motion is not None else [])]
-            for spin in spins:
+            spins = [("angular_velocity", getattr(w, "angular_velocity", None)),
+                     *(("motion.angular_velocity", s) for s in
+                       ((motion.angular_velocity or []) if motion is not None else []))]
+            for key, spin in spins:
                 if dim == 2 and spin is not None and spin[:2] != [0.0, 0.0]:
-                    raise ValueError(f"walls[{k}].angular_velocity: in 2D only about z "
+                    raise ValueError(f"walls[{k}].{key}: in 2D only about z "
                                      f"([0, 0, w]), got {spin}")
         wall_names = [w.name for w in self.walls if w.name]
         if len(set(wall_names)) != len(wall_names):
