@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lubdem.simulation import RunState, Simulation
+from lubdem.simulation import Gravity, RunState, Simulation
 from lubdem.testing import floor, kv_spec, make_sim
 from test_history import pile, step_with_forced_rebuilds
 
@@ -166,8 +166,9 @@ class NoForce:
 def test_gravity_left_in_the_buffer_equals_adding_it_each_step():
     """The sum pass leaves m g in the first buffer for a gravity provider listed first (the
     gravity pass is skipped); with gravity listed second it is added each step instead. Both
-    give the same numbers, across a spatial sort and a particle removal. b's provider list
-    changes after its first evaluation had left m g in the buffer: that must not count twice."""
+    give the same numbers, across a spatial sort, a particle removal, and a mass and a g
+    changed in place between steps. b's provider list changes after its first evaluation had
+    left m g in the buffer: that must not count twice."""
     a, b = sliding_group(), sliding_group()
     b.system.providers.insert(0, NoForce())
     for sim in (a, b):
@@ -177,9 +178,13 @@ def test_gravity_left_in_the_buffer_equals_adding_it_each_step():
         sim.run_steps(40)
         sim.remove_particles(sim.state.particles.id == 2)
         sim.run_steps(40)
+        sim.state.particles.mass[0] *= 1.5  # between a preload and its use
+        sim.run_steps(20)
+        next(g for g in sim.system.providers if isinstance(g, Gravity)).g[-1] = -4.0
+        sim.run_steps(20)
     assert a._preloaded is a.system.providers[0] and b._preloaded is None
     assert not np.array_equal(a.state.particles.id, np.arange(4))  # the rows were sorted
-    np.testing.assert_array_equal(a._fbuf[0, :, 2], a.state.particles.mass * -9.81)
+    np.testing.assert_array_equal(a._fbuf[0, :, 2], a.state.particles.mass * -4.0)
     for key in ("x", "v", "omega", "force", "torque"):
         assert np.array_equal(getattr(a.state.particles, key), getattr(b.state.particles, key))
 

@@ -237,8 +237,9 @@ class Simulation:
     example ``RunState.from_dict`` of a saved one) continues exactly where it stopped.
 
     Between steps the force buffers hold the next evaluation's weights m g (see
-    ``compute_forces``): change particle masses or row order only through this class's
-    methods (``sort_particles``, ``remove_particles``), which account for it.
+    ``compute_forces``), which the next evaluation uses only if the masses and g are the
+    same; change the row order only through this class's methods (``sort_particles``,
+    ``remove_particles``), which keep the pair lists in step with it.
     """
 
     def __init__(self, system: System, state: RunState,
@@ -319,8 +320,10 @@ class Simulation:
         self._no_list = self._listed = self._wall_listed = np.zeros(0, np.int64)
         self._film_count = np.zeros((nchunks, 2), np.int64)
         self._mass_min = float(p.mass.min(initial=np.inf))  # for the films' drift bound
-        # The gravity provider whose m g the buffers hold (compute_forces), if any.
+        # The gravity provider whose m g the buffers hold (compute_forces), if any, and the
+        # masses it was computed from.
         self._preloaded = None
+        self._preload_mass = None
         self._g3 = np.zeros(3)  # its g, padded to 3 components
         self._no_body = np.zeros(3)
         self._params = self.system.tables.flat_params  # views: edits to the tables show
@@ -406,10 +409,17 @@ class Simulation:
         # gravity the last sum left in each row's owner chunk), contacts add to the buffers,
         # and one pass sums them into the state and kicks.
         providers = st.providers
-        if providers and providers[0] is self._preloaded:
+        # The masses and g of the last sum's m g, compared rather than trusted: a user may
+        # change either between steps (about 5 us at N = 1e4, half a gravity pass).
+        same_mass = self._preload_mass is not None and np.array_equal(self._preload_mass,
+                                                                      p.mass)
+        if not same_mass:
+            self._preload_mass = p.mass.copy()
+        if (providers and providers[0] is self._preloaded and same_mass
+                and np.array_equal(self._g3[: self._preloaded.g.shape[0]], self._preloaded.g)):
             providers = providers[1:]  # the last sum left this gravity's m g in the buffer
         else:
-            self._drop_preload()  # the providers changed since
+            self._drop_preload()  # the providers, masses or g changed since
         for prov in providers:
             prov.add(p, v, omega, s.time, self._fbuf[0, :, : p.dim], self._tbuf[0])
         listed, wall_listed = self._film_lists(pl)
