@@ -154,6 +154,23 @@ def test_a_wall_follows_its_motion_series():
     assert np.array_equal(again.at(1.3).geom, w.at(1.3).geom)
 
 
+def test_a_box_moves_its_faces_together():
+    """A [[walls]] box with a motion series: every face translated by its integral (a
+    shaken container), each face named and loaded as its own wall."""
+    from lubdem.builder import build
+    walls = ('[[walls]]\nkind = "box"\nname = "cup"\nlo = [-0.01, -0.01, 0]\n'
+             'hi = [0.01, 0.01, 0.02]\nmaterial = "glass"\n'
+             'motion = {times = [0, 0.1], velocity = [[0, 0, 0], [0.2, 0, 0.4]]}')
+    system, _ = build(parse_config(tomllib.loads(_config(walls, 3))))
+    w = system.walls
+    cup = [k for k, name in enumerate(w.names) if name.startswith("cup_")]
+    assert [w.names[k] for k in cup] == [f"cup_{s}{a}" for a in "xyz" for s in ("lo", "hi")]
+    at = w.at(0.2)  # 0.01 m along x and 0.02 m along z by 0.1 s, then 0.02 and 0.04 more
+    for k in cup:
+        assert at.center[k] == pytest.approx(w.center[k] + [0.03, 0.0, 0.06], abs=1e-15)
+        assert at.velocity[k] == pytest.approx([0.2, 0.0, 0.4])
+
+
 def test_a_sphere_rides_a_floor_that_follows_a_motion_series():
     """A floor at rest, then ramped up to 5 cm/s, held, ramped down more gently than g
     (times 2, 4, 6, 14 ms): the sphere resting on it rides along, and ends lifted by the
@@ -365,6 +382,9 @@ positions = [{[0.0] * (dim - 1) + [0.01]}]
     ('[[walls]]\nkind = "plane"\npoint = [0, 0]\nnormal = [0, 1]\nmaterial = "glass"\n'
      'motion = {times = [0], angular_velocity = [[1, 0, 0]]}', 2,
      "walls[0].motion.angular_velocity: in 2D only about z"),
+    ('[[walls]]\nkind = "box"\nlo = [0, 0, 0]\nhi = [1, 1, 1]\nmaterial = "glass"\n'
+     'motion = {times = [0], angular_velocity = [[0, 0, 1]]}', 3,
+     "a box can only translate"),
 ])
 def test_bad_walls_are_refused_in_one_line(walls, dim, message):
     from lubdem.builder import build

@@ -263,11 +263,12 @@ def check_initial_state(system: System, p: ParticleState, cfg: Config) -> None:
 
 def add_wall(walls: Walls, w, type: int, *, name: str, dim: int) -> None:
     """Add the wall of one ``[[walls]]`` table (``config.WallConfig``) to ``walls``."""
-    if w.kind == "box":
-        walls.add_box(w.lo, w.hi, dim=dim, type=type, name=name)
-        return
     series = None if w.motion is None else motion_series(
         w.motion.times, w.motion.velocity, w.motion.angular_velocity, name=name)
+    if w.kind == "box":
+        walls.add_box(w.lo, w.hi, dim=dim, type=type, name=name, velocity=w.velocity,
+                      motion=series, remove_at=w.remove_at)
+        return
     motion = {"velocity": w.velocity, "angular_velocity": w.angular_velocity, "motion": series,
               "center": w.center, "remove_at": w.remove_at, "type": type, "name": name}
     if w.kind == "plane":

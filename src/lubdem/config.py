@@ -272,11 +272,18 @@ class PlaneWallConfig(_WallBase):
 
 
 class BoxWallConfig(_Strict):
+    """Inward planes on the faces of [lo, hi], named <name>_lox ...; they move together,
+    translating only."""
+
     kind: Literal["box"]
     lo: Vec  # [m]
     hi: Vec  # [m]
     material: str
     name: str = "box"
+    velocity: Vec | None = None  # prescribed translation [m/s]
+    remove_at: PosFloat | None = None  # time [s] at which its faces are taken out
+    #: a time series of velocity (``WallMotionConfig``, no angular_velocity)
+    motion: WallMotionConfig | None = None
 
 
 class RectangleWallConfig(_WallBase):

@@ -172,16 +172,22 @@ class Walls:
                        center=c, remove_at=t_off, motion=motion, reach=0.0)
 
     def add_box(self, lo, hi, *, dim: int, type: int = 0, name: str = "box",
-                skip_axes: tuple[bool, ...] = ()) -> None:
+                skip_axes: tuple[bool, ...] = (), velocity=None, motion=None,
+                remove_at=None) -> None:
         """Inward-facing planes on the 2*dim faces of [lo, hi]; axes in ``skip_axes`` get none
-        (used for periodic axes)."""
+        (used for periodic axes). The faces move together (``velocity`` or a ``motion``
+        series, translation only: a box of infinite planes cannot turn) and are taken out
+        together (``remove_at``)."""
+        if motion is not None and np.any(motion.omega):
+            raise ValueError(f"wall '{name}': a box can only translate (no angular_velocity)")
         for a in range(dim):
             if a < len(skip_axes) and skip_axes[a]:
                 continue
             e = np.zeros(3)
             e[a] = 1.0
-            self.add_plane(lo[:dim], e, type=type, name=f"{name}_lo{'xyz'[a]}")
-            self.add_plane(hi[:dim], -e, type=type, name=f"{name}_hi{'xyz'[a]}")
+            for point, normal, side in ((lo, e, "lo"), (hi, -e, "hi")):
+                self.add_plane(point[:dim], normal, type=type, name=f"{name}_{side}{'xyz'[a]}",
+                               velocity=velocity, motion=motion, remove_at=remove_at)
 
     def add_rectangle(self, point, normal, extents, *, axis=None, velocity=None,
                       angular_velocity=None, center=None, remove_at=None, motion=None,
