@@ -78,6 +78,7 @@ class Walls:
     vertex_triangles: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))
     # Per body:
     names: list[str] = field(default_factory=list)
+    # (for a body with a motion series, its fastest rows: ``at`` gives the values at a time)
     velocity: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # [m/s]
     omega: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # [rad/s]
     center: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # at t = 0 [m]
