@@ -96,7 +96,8 @@ class Walls:
     _static: WallsAt | None = field(default=None, repr=False)
     #: The element rows where moving bodies are now (``at`` updates them in place).
     _placed: np.ndarray | None = field(default=None, repr=False)
-    #: (moving (nb,), static, speed bound [m/s]), derived once: the step asks each time
+    #: (moving (nb,), static, speed bound [m/s], the bodies with a motion series), derived
+    #: once: the step asks each time
     _motion_summary: tuple | None = field(default=None, repr=False)
 
     @property
@@ -333,7 +334,8 @@ class Walls:
             speed = np.linalg.norm(self.velocity, axis=1) + np.linalg.norm(self.omega,
                                                                            axis=1) * self.reach
             static = not moving.any() and not np.isfinite(self.remove_at).any()
-            self._motion_summary = (moving, static, float(speed.max(initial=0.0)))
+            series = np.flatnonzero(np.diff(self.series_start))  # bodies with a series
+            self._motion_summary = (moving, static, float(speed.max(initial=0.0)), series)
         return self._motion_summary
 
     @property
@@ -345,7 +347,7 @@ class Walls:
         """The elements and bodies at time t [s]. (Motion and removal are read once, at the
         first call: set them before. With moving walls the rows are one array updated in
         place by each call: use them before asking for another time.)"""
-        moving, static, _ = self._summary()
+        moving, static, _, series = self._summary()
         if static:
             if self._static is None:
                 self._static = WallsAt(self.kind, self.ref, self.topo, self.vertex_start,
@@ -363,7 +365,6 @@ class Walls:
         if moving.any():
             center = self.center + self.velocity * t
             rot = np.stack([rotation(w, t) for w in self.omega])
-            series = np.flatnonzero(np.diff(self.series_start))
             if series.size:
                 velocity, omega = velocity.copy(), omega.copy()
             for b in series:
