@@ -13,6 +13,7 @@ face areas only (the flow has no z dependence).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -64,16 +65,16 @@ class Grid:
     def dim(self) -> int:
         return len(self.shape)
 
-    @property
+    @cached_property  # (the solver asks for it hundreds of times a step)
     def spacing(self) -> tuple[float, ...]:
         """Cell size along each axis [m]."""
         return tuple((h - lo) / n for lo, h, n in zip(self.lo, self.hi, self.shape, strict=True))
 
-    @property
+    @cached_property
     def ncells(self) -> int:
         return int(np.prod(self.shape))
 
-    @property
+    @cached_property
     def cell_volume(self) -> float:
         """Volume of one cell [m^3] (2D: area times depth)."""
         v = float(np.prod(self.spacing))

@@ -38,7 +38,8 @@ def pad_face(u: np.ndarray, d: int, faces, *, velocity: bool) -> np.ndarray:
     1); elsewhere the boundary faces are set by their condition, not by a stencil.
     """
     ndim = u.ndim
-    p = np.pad(u, 1)
+    p = np.zeros(tuple(n + 2 for n in u.shape))  # (np.pad: 36 us against 2 us at 81 x 16)
+    p[(slice(1, -1),) * ndim] = u
     for k in range(ndim):
         lo_bc, hi_bc = faces[k]
         ghost_lo, ghost_hi = _at(ndim, k, 0), _at(ndim, k, -1)

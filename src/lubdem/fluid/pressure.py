@@ -1,4 +1,4 @@
-"""Pressure Poisson equation of the projection step, assembled and solved with SciPy sparse.
+"""Pressure Poisson equation of the projection step, assembled and solved with SciPy.
 
 For each cell i of volume V, continuity after the correction v = v* - a grad p reads
 
@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg as sl
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -35,13 +36,9 @@ def has_dirichlet(faces) -> bool:
     return any(isinstance(bc, Outflow) for pair in faces for bc in pair)
 
 
-def poisson_matrix(shape, faces, conductance) -> sp.csc_matrix:
-    """Assemble sum_f c_f (p_i - p_nb) as a sparse (ncells, ncells) matrix.
-
-    conductance[d] has the face shape of axis d; on Outflow faces it multiplies (p_i - p_b) and
-    lands on the diagonal only. Without Outflow faces, row and column 0 are replaced by a
-    diagonal entry (the pinned cell).
-    """
+def _face_entries(shape, faces, conductance):
+    """(rows, cols, values) of sum_f c_f (p_i - p_nb), duplicates to be summed, before any
+    pinning."""
     ndim = len(shape)
     idx = np.arange(int(np.prod(shape))).reshape(shape)
     rows, cols, vals = [], [], []
@@ -67,27 +64,93 @@ def poisson_matrix(shape, faces, conductance) -> sp.csc_matrix:
                 rows.append(cells.ravel())
                 cols.append(cells.ravel())
                 vals.append(cf.ravel())
-    rows, cols, vals = (np.concatenate(a) for a in (rows, cols, vals))
-    size = idx.size
-    if not has_dirichlet(faces):
-        keep = (rows != 0) & (cols != 0)
-        on_diag = rows == cols
-        diag = np.bincount(rows[on_diag], weights=vals[on_diag], minlength=size)
+    return tuple(np.concatenate(a) for a in (rows, cols, vals))
+
+
+@dataclass(frozen=True, eq=False)
+class PoissonPattern:
+    """Where the face conductances enter the matrix of a grid ``shape`` with ``faces``
+    (``PoissonPattern.of``): entry k is ``sign[k] * key[source[k]]``, ``key`` being every
+    axis's conductances raveled and concatenated; without Outflow faces the entries of row
+    and column 0 are dropped (``keep``) and one diagonal entry pins cell 0."""
+
+    rows: np.ndarray
+    cols: np.ndarray
+    source: np.ndarray
+    sign: np.ndarray
+    keep: np.ndarray | None  # None: no pinned cell
+    size: int
+
+    @classmethod
+    def of(cls, shape, faces) -> "PoissonPattern":
+        # Conductance k + 1 on face k: each entry then reads +-(k + 1).
+        labels, start = [], 1
+        for d in range(len(shape)):
+            fs = list(shape)
+            fs[d] += 1
+            labels.append(np.arange(start, start + int(np.prod(fs)), dtype=np.float64)
+                          .reshape(fs))
+            start += int(np.prod(fs))
+        rows, cols, vals = _face_entries(shape, faces, labels)
+        keep = None if has_dirichlet(faces) else (rows != 0) & (cols != 0)
+        return cls(rows, cols, np.abs(vals).astype(np.intp) - 1, np.sign(vals), keep,
+                   int(np.prod(shape)))
+
+    def entries(self, key: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(rows, cols, values) of the matrix for conductances ``key``, duplicates to be
+        summed."""
+        vals = self.sign * key[self.source]
+        if self.keep is None:
+            return self.rows, self.cols, vals
+        on_diag = self.rows == self.cols
+        diag = np.bincount(self.rows[on_diag], weights=vals[on_diag], minlength=self.size)
         pin = float(np.mean(diag))  # any positive value works; this one keeps the scale
-        rows = np.append(rows[keep], 0)
-        cols = np.append(cols[keep], 0)
-        vals = np.append(vals[keep], pin if pin > 0 else 1.0)
-    return sp.csc_matrix(sp.coo_matrix((vals, (rows, cols)), shape=(size, size)))
+        return (np.append(self.rows[self.keep], 0), np.append(self.cols[self.keep], 0),
+                np.append(vals[self.keep], pin if pin > 0 else 1.0))
+
+
+def conductance_key(conductance) -> np.ndarray:
+    """Every axis's face conductances, raveled and concatenated (``PoissonPattern``)."""
+    return np.concatenate([c.ravel() for c in conductance])
+
+
+def poisson_entries(shape, faces, conductance) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(rows, cols, values) of sum_f c_f (p_i - p_nb) over the cells in C order, duplicates
+    to be summed.
+
+    conductance[d] has the face shape of axis d; on Outflow faces it multiplies (p_i - p_b) and
+    lands on the diagonal only. Without Outflow faces, row and column 0 are replaced by a
+    diagonal entry (the pinned cell).
+    """
+    return PoissonPattern.of(shape, faces).entries(conductance_key(conductance))
+
+
+def upper_band(rows, cols, vals, size: int, width: int) -> np.ndarray:
+    """The upper triangle of a symmetric matrix's entries in LAPACK's banded storage
+    ((width + 1, size); ``scipy.linalg.cholesky_banded``), duplicates summed."""
+    up = rows <= cols
+    slot = (width + rows[up] - cols[up]) * size + cols[up]
+    return np.bincount(slot, weights=vals[up], minlength=(width + 1) * size).reshape(
+        width + 1, size)
+
+
+#: The widest band [cells] factorised by banded Cholesky rather than SuperLU. Measured on one
+#: core (random SPD conductances, an Outflow face): 80 x 16 cells 0.34 ms against 1.95 ms
+#: (SuperLU, the ordering below), 80 x 24 1.24 against 3.76, 80 x 32 2.21 against 3.94,
+#: 80 x 48 6.66 against 6.08; LAPACK's unblocked band code slows down beyond about 32.
+BANDED_MAX_WIDTH = 32
 
 
 @dataclass
 class PressureSolve:
     """Sparse solve of the pressure equation, reusing work while the matrix is unchanged.
 
-    method "direct": SuperLU factorisation (``scipy.sparse.linalg.splu``), kept until the
-    conductances change (they change with dt, porosity and drag coefficient). Measured on one
-    core: factorisation 7 ms for 100 x 50 cells, 0.13 s for 20^3, 1.8 s for 30^3, 13 s for
-    40^3; each solve with it 0.3 ms to 80 ms.
+    method "direct": a factorisation kept until the conductances change (they change with dt,
+    porosity and drag coefficient): banded Cholesky (``scipy.linalg.cholesky_banded``) where
+    the matrix's band in C order is at most ``BANDED_MAX_WIDTH`` wide (2D grids with up to 32
+    cells along the last axis and no periodic axis but the last), otherwise SuperLU
+    (``scipy.sparse.linalg.splu``). Measured on one core: SuperLU 7 ms for 100 x 50 cells,
+    0.13 s for 20^3, 1.8 s for 30^3, 13 s for 40^3; each solve with it 0.3 ms to 80 ms.
     method "cg": preconditioned conjugate gradients (``scipy.sparse.linalg.cg``, Jacobi
     preconditioner), warm-started from the previous pressure, to relative residual ``rtol``:
     no set-up cost, about 0.07 s (30^3) and 0.2 s (40^3) from a cold start at rtol 1e-10, so
@@ -102,6 +165,7 @@ class PressureSolve:
     _matrix: sp.spmatrix | None = field(default=None, repr=False)
     _factor: object = field(default=None, repr=False)
     _precond: object = field(default=None, repr=False)
+    _pattern: PoissonPattern | None = field(default=None, repr=False)
 
     def __post_init__(self):
         if self.method not in PRESSURE_SOLVERS:
@@ -111,20 +175,35 @@ class PressureSolve:
         if not 0.0 < self.rtol < 1.0:
             raise ValueError(f"pressure rtol = {self.rtol}: need 0 < rtol < 1")
 
-    def operator(self, shape, faces, conductance) -> tuple[sp.spmatrix, bool]:
-        """The matrix for these conductances; second item True when it was rebuilt."""
-        key = np.concatenate([c.ravel() for c in conductance])
+    def operator(self, shape, faces, conductance) -> tuple[sp.spmatrix | None, bool]:
+        """The matrix for these conductances (None where a banded factor replaces it);
+        second item True when it was rebuilt."""
+        key = conductance_key(conductance)
         if self._key is not None and np.array_equal(self._key, key):
             return self._matrix, False
         self._key = key
-        self._matrix = poisson_matrix(shape, faces, conductance)
-        if self.method == "cg":
-            self._matrix = self._matrix.tocsr()  # faster products than CSC
         self._factor = None
         self._precond = None
+        if self._pattern is None or self._pattern.size != int(np.prod(shape)):
+            self._pattern = PoissonPattern.of(shape, faces)  # (a solver's grid is fixed)
+        rows, cols, vals = self._pattern.entries(key)
+        size = self._pattern.size
+        if self.method == "direct":
+            width = int(np.abs(rows - cols).max(initial=0))
+            if width <= BANDED_MAX_WIDTH:
+                try:
+                    band = sl.cholesky_banded(upper_band(rows, cols, vals, size, width),
+                                              check_finite=False)
+                    self._factor = _BandedFactor(band)
+                    self._matrix = None
+                    return None, True
+                except np.linalg.LinAlgError:  # not positive definite: LU below
+                    pass
+        matrix = sp.coo_matrix((vals, (rows, cols)), shape=(size, size))
+        self._matrix = matrix.tocsr() if self.method == "cg" else sp.csc_matrix(matrix)
         return self._matrix, True
 
-    def solve(self, matrix: sp.spmatrix, rhs: np.ndarray,
+    def solve(self, matrix: sp.spmatrix | None, rhs: np.ndarray,
               guess: np.ndarray) -> tuple[np.ndarray, int]:
         """Solution of matrix x = rhs; returns (x, iterations), iterations 0 for direct."""
         if self.method == "direct":
@@ -152,3 +231,13 @@ class PressureSolve:
                 f"(flag {flag}); raise pressure maxiter or use pressure_solver='direct'"
             )
         return x, count[0]
+
+
+@dataclass(frozen=True)
+class _BandedFactor:
+    """A banded Cholesky factor with SuperLU's ``solve``."""
+
+    band: np.ndarray
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return sl.cho_solve_banded((self.band, False), rhs, check_finite=False)

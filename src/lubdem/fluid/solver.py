@@ -122,8 +122,9 @@ class FluidSolver:
     None; pressure "dynamic" (default) or "total" (see module doc); upwind in [0, 1]: weight
     of first-order upwinding in the advective term (1, the default, is robust on coarse
     particle grids; 0 is second-order central, stable only at cell Reynolds numbers <= 2);
-    pressure_solver "direct" (SuperLU, refactorised only when dt, porosity or beta change) or
-    "cg" (Jacobi-preconditioned CG to ``pressure_rtol``, warm-started).
+    pressure_solver "direct" (banded Cholesky or SuperLU, refactorised only when dt, porosity
+    or beta change: ``pressure.PressureSolve``) or "cg" (Jacobi-preconditioned CG to
+    ``pressure_rtol``, warm-started).
     """
 
     def __init__(self, grid: Grid, boundaries: Boundaries, *, viscosity: float, density: float,
