@@ -10,12 +10,16 @@ from lubdem.sweep import read_results
 from lubdem.validate import CASES, case_sweep, validate
 
 #: The reduced suite: the liquid where the grid's terminal-speed target holds (10 cP), one
-#: solid fraction under one closure for 0.15 s, and two launch speeds either side of the
-#: film's St_c.
+#: solid fraction under one closure for 0.15 s, two launch speeds either side of the
+#: film's St_c, and a bed of 200 grains in water (a column 4 d across) at three velocities.
 REDUCED = {"terminal_settling": {"fluid.viscosity": [0.01]},
            "hindered_settling": {"scenario.solid_fraction": [0.1], "case": ["di_felice"],
                                  "run.duration": [0.15]},
-           "drop_test_critical_stokes": {"scenario.launch_speed": [0.2, 0.3]}}
+           "drop_test_critical_stokes": {"scenario.launch_speed": [0.2, 0.3]},
+           "minimum_fluidisation": {"scenario.velocity_ratio": [0.4, 0.7, 2.0],
+                                    "scenario.count": [200], "scenario.width": [0.008],
+                                    "scenario.height": [0.12], "scenario.fill_height": [0.08],
+                                    "run.duration": [0.7], "scenario.measure_from": [0.5]}}
 
 
 @pytest.fixture(scope="module")
@@ -72,6 +76,28 @@ def test_a_dilute_suspension_settles_as_its_closure_gives_a_uniform_one(report):
     checks = [c for c in data["cases"] if c["name"].startswith("hindered_settling case=di")]
     assert checks and all(c["reference"] == pytest.approx(rows["richardson_zaki_velocity"])
                           for c in checks if "front" not in c["name"])
+
+
+def test_a_fluidised_bed_carries_its_buoyant_weight(report):
+    """200 grains at twice Wen & Yu's U_mf: from 0.5 s (the bed settled into its fluidised
+    state) the mean pressure drop is the buoyant weight per area within the validation
+    issue's 5 % (a momentum balance, whatever the closure), in a bed expanded beyond the
+    packed points' porosity; U_mf is found where the branches meet. Measured: -1.2 %, bed
+    porosity 0.540 against 0.401 and 0.407 packed. (This bed, 5 cells high, loses 17 % of
+    Ergun's drop at its two edge cells: docs/validation.md.)"""
+    _, data = report
+    checks = [c for c in data["cases"] if c["case"] == "minimum_fluidisation"]
+    (plateau,) = [c for c in checks if " plateau " in c["name"]]
+    assert plateau["passed"], plateau
+    packed = [c for c in checks if " packed " in c["name"]]
+    assert len(packed) == 2
+
+    def porosity(c):
+        return float(c["note"].split()[-1])
+
+    assert porosity(plateau) > max(porosity(c) for c in packed) + 0.05
+    (u_mf,) = [c for c in checks if c["name"].endswith("U_mf Wen-Yu")]
+    assert u_mf["measured"] is not None
 
 
 def test_the_critical_stokes_number_is_bracketed(report):

@@ -7,10 +7,11 @@ the order the reference lists them. ``get(kind)`` is the class that measures the
 
 from __future__ import annotations
 
-from lubdem.scenarios import (collision, drop_test, drum, granular, hindered, hopper,
-                              registry, sediment, settling)
+from lubdem.scenarios import (collision, drop_test, drum, fluidised, granular, hindered,
+                              hopper, registry, sediment, settling)
 
-for _module in (granular, collision, settling, drop_test, sediment, hopper, drum, hindered):
+for _module in (granular, collision, settling, drop_test, sediment, hopper, drum, hindered,
+                fluidised):
     registry.register(_module.SCENARIO)
 
 

@@ -34,12 +34,13 @@ def sweep_path(name: str):
 def case_sweep(case: Case, *, full: bool = False, vary: dict | None = None
                ) -> tuple[Sweep, list[Point]]:
     """The case's sweep and its points, validated: ``full`` applies the case's
-    ``full_vary``; ``vary`` replaces more axes, and its ``"case"`` (a list of names) keeps
-    only those of the sweep's [[cases]] (tests use both to shrink a case)."""
+    ``full_vary`` and runs all its [[cases]] (the default: its ``default_cases``); ``vary``
+    replaces more axes, and its ``"case"`` (a list of names) keeps only those of the sweep's
+    [[cases]] (tests use both to shrink a case)."""
     text = sweep_path(case.sweep).read_text(encoding="utf-8")
     data = tomllib.loads(text)
     vary = dict(vary or {})
-    keep = vary.pop("case", None)
+    keep = vary.pop("case", None if full else case.default_cases)
     if keep is not None:
         data["cases"] = [c for c in data["cases"] if c["name"] in keep]
     data["vary"].update({**(case.full_vary if full else {}), **vary})

@@ -56,6 +56,8 @@ class Case:
     figure: Callable[[list[dict], Path], Path] | None = None
     #: ``--full``: axes of the sweep's [vary] table replaced
     full_vary: dict = field(default_factory=dict)
+    #: the sweep's [[cases]] the default runs (None: all); ``--full`` runs all
+    default_cases: tuple[str, ...] | None = None
 
 
 def _label(params: dict) -> str:
@@ -140,6 +142,116 @@ def hindered_figure(points: list[dict], png: Path) -> Path:
                 label=f"{case}: uniform suspension")
     return _finish(fig, ax, png, "solid fraction phi [-]", "U / U_t [-]",
                    "hindered settling, 2 mm sand in water")
+
+
+# -- minimum fluidisation -------------------------------------------------------------------
+PLATEAU_TOLERANCE = 0.05  #: relative; the validation issue's target for the plateau
+MINIMUM_FLUIDISATION_ERGUN_TOLERANCE = 0.10  #: relative, against Ergun at the bed's porosity
+MINIMUM_FLUIDISATION_WEN_YU_TOLERANCE = 0.25  #: relative, against Wen & Yu (1966)
+PACKED_TOLERANCE = 0.10  #: relative: a packed bed's drop against Ergun (as for U_mf)
+
+
+def packed_branch(points: list[dict]) -> tuple[float, float]:
+    """(a, b) of dP = a U + b U^2 through the packed points' measured drops (Ergun's form;
+    least squares where there are more than two)."""
+    import numpy as np
+
+    u = np.array([p["summary"]["superficial_velocity"] for p in points])
+    dp = np.array([p["summary"]["pressure_drop"] for p in points])
+    (a, b), *_ = np.linalg.lstsq(np.stack([u, u * u], axis=1), dp, rcond=None)
+    return float(a), float(b)
+
+
+def measured_minimum_fluidisation(packed: list[dict], fluidised: list[dict]) -> float | None:
+    """U_mf [m/s] where the packed branch (``packed_branch``) reaches the fluidised points'
+    mean drop; None without two packed and one fluidised point."""
+    if len(packed) < 2 or not fluidised:
+        return None
+    a, b = packed_branch(packed)
+    plateau = sum(p["summary"]["pressure_drop"] for p in fluidised) / len(fluidised)
+    if abs(b) < 1e-12 * max(abs(a), 1e-300):
+        return plateau / a if a > 0 else None
+    disc = a * a + 4.0 * b * plateau
+    return (-a + math.sqrt(disc)) / (2.0 * b) if disc >= 0 else None
+
+
+def _by_liquid(points: list[dict]) -> dict[str, list[dict]]:
+    out: dict[str, list[dict]] = {}
+    for p in sorted(points, key=lambda p: p["params"]["scenario.velocity_ratio"]):
+        out.setdefault(p["params"].get("case", ""), []).append(p)
+    return out
+
+
+def fluidisation_checks(points: list[dict]) -> list[Check]:
+    out = []
+    for liquid, mine in _by_liquid(points).items():
+        packed = [p for p in mine if p["params"]["scenario.velocity_ratio"] < 1.0]
+        fluidised = [p for p in mine if p["params"]["scenario.velocity_ratio"] > 1.0]
+        for p in packed:
+            s = p["summary"]
+            out.append(compare("minimum_fluidisation",
+                               f"minimum_fluidisation {liquid} packed {_label(p['params'])}",
+                               "pressure drop [Pa]", s["ergun_pressure_drop"],
+                               s["pressure_drop"], PACKED_TOLERANCE,
+                               note=f"bed porosity {s['bed_porosity']:.3f}"))
+        for p in fluidised:
+            s = p["summary"]
+            out.append(compare("minimum_fluidisation",
+                               f"minimum_fluidisation {liquid} plateau {_label(p['params'])}",
+                               "pressure drop [Pa]", s["buoyant_weight_per_area"],
+                               s["pressure_drop"], PLATEAU_TOLERANCE,
+                               note=f"bed porosity {s['bed_porosity']:.3f}"))
+        u_mf = measured_minimum_fluidisation(packed, fluidised)
+        e = [p["summary"]["ergun_minimum_fluidisation"] for p in packed]
+        ergun = sum(e) / len(e) if e else None
+        wen_yu = mine[0]["summary"]["wen_yu_minimum_fluidisation"] if mine else None
+        note = ("the packed branch (dP = a U + b U^2 through the packed points) meets the "
+                "fluidised points' mean drop")
+        out.append(compare("minimum_fluidisation", f"minimum_fluidisation {liquid} U_mf "
+                           "Ergun", "minimum fluidisation velocity [m/s]", ergun, u_mf,
+                           MINIMUM_FLUIDISATION_ERGUN_TOLERANCE,
+                           note=note + ", against Ergun at the packed points' mean porosity"))
+        out.append(compare("minimum_fluidisation", f"minimum_fluidisation {liquid} U_mf "
+                           "Wen-Yu", "minimum fluidisation velocity [m/s]", wen_yu, u_mf,
+                           MINIMUM_FLUIDISATION_WEN_YU_TOLERANCE, note=note))
+    return out
+
+
+def fluidisation_figure(points: list[dict], png: Path) -> Path:
+    import numpy as np
+
+    from lubdem.scenarios.fluidised import ergun_gradient
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 3.8), dpi=120)
+    for k, (liquid, mine) in enumerate(_by_liquid(points).items()):
+        color = f"C{k}"
+        s = [p["summary"] for p in mine]
+        u_wy = s[0]["wen_yu_minimum_fluidisation"]
+        ax.plot([m["superficial_velocity"] / u_wy for m in s],
+                [m["pressure_drop"] / m["buoyant_weight_per_area"] for m in s], "o",
+                color=color, label=f"{liquid} ({s[0]['fluid_viscosity'] * 1e3:g} cP)")
+        packed = [m for m in s if m["superficial_velocity"] < u_wy]
+        if packed:
+            e = float(np.mean([m["bed_porosity"] for m in packed]))
+            h = float(np.mean([m["bed_height"] for m in packed]))
+            u = np.linspace(0.0, 1.6 * u_wy, 100)
+            ax.plot(u / u_wy, [ergun_gradient(e, x, s[0]["particle_diameter"],
+                                              s[0]["fluid_density"], s[0]["fluid_viscosity"])
+                               * h / s[0]["buoyant_weight_per_area"] for x in u], "--",
+                    color=color, lw=1, label=f"Ergun at e = {e:.3f}")
+        u_mf = measured_minimum_fluidisation(
+            [p for p in mine if p["params"]["scenario.velocity_ratio"] < 1.0],
+            [p for p in mine if p["params"]["scenario.velocity_ratio"] > 1.0])
+        if u_mf is not None:
+            ax.axvline(u_mf / u_wy, color=color, ls=":", lw=1)
+    ax.axhline(1.0, color="k", lw=0.8, label="buoyant weight per area")
+    ax.axhspan(1 - PLATEAU_TOLERANCE, 1 + PLATEAU_TOLERANCE, color="0.88")
+    ax.axvline(1.0, color="0.5", lw=0.8)
+    ax.set_ylim(0.0, 1.4)
+    return _finish(fig, ax, png, "U / U_mf (Wen & Yu 1966) [-]",
+                   "pressure drop / buoyant weight per area [-]",
+                   "minimum fluidisation, 1000 grains of 2 mm sand (dotted: measured U_mf)")
 
 
 # -- the drop test's critical Stokes number --------------------------------------------------
@@ -235,4 +347,15 @@ CASES = (
          figure=critical_stokes_figure,
          full_vary={"scenario.launch_speed": {"start": 0.09, "stop": 1.07, "num": 36,
                                               "scale": "log"}}),
+    Case(name="minimum_fluidisation", title="Minimum fluidisation",
+         checks="1000 grains of 2 mm sand in a column periodic across (12 x 12 mm, cells of "
+                "2 d) under an upward flow at 0.4, 0.7, 1.5 and 2 times Wen & Yu's U_mf, in "
+                "water (default) and in 3 and 10 cP liquids (--full): the bed's pressure drop "
+                "against Ergun's law at the bed's measured porosity below U_mf and against "
+                "its buoyant weight per area above it, and U_mf where the two branches meet.",
+         reference="Ergun (1952) at the measured porosity; the buoyant weight per area (a "
+                   "momentum balance); Wen & Yu (1966), Re_mf = sqrt(33.7^2 + 0.0408 Ar) - "
+                   "33.7.",
+         sweep="minimum_fluidisation.toml", evaluate=fluidisation_checks,
+         figure=fluidisation_figure, default_cases=("water",)),
 )

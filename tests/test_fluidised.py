@@ -1,0 +1,81 @@
+"""Minimum fluidisation (``scenarios.fluidised`` and the validation case): the laws it is
+judged against, the analysis that finds U_mf and the bed's measured porosity
+(``tests/test_validate.py`` runs a small bed through the case)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from lubdem.config import ConfigError, parse_config
+from lubdem.scenarios.fluidised import (ergun_gradient, ergun_minimum_fluidisation,
+                                        slab_volume, wen_yu_minimum_fluidisation)
+from lubdem.validate.cases import measured_minimum_fluidisation
+
+D, RHO_P, RHO_F, MU, G = 2e-3, 2650.0, 1000.0, 1e-3, 9.81
+
+CONFIG = {
+    "run": {"dim": 3, "duration": 0.6, "dt": 2e-5, "vtk": False, "seed": 2},
+    "materials": [{"name": "sand", "density": RHO_P}, {"name": "steel"}],
+    "fluid": {"viscosity": MU, "density": RHO_F},
+    "contact": {"model": "kelvin_voigt", "restitution": 0.5, "collision_time": 5e-4,
+                "friction": 0.3},
+    "scenario": {"kind": "fluidised_bed", "material": "sand", "wall_material": "steel",
+                 "velocity_ratio": 2.0},
+}
+
+
+def test_wen_yu_and_ergun_give_the_published_minimum_fluidisation_of_sand_in_water():
+    """2 mm sand in water: Ar = 1.29e5, Wen & Yu's Re_mf = 46.4 (U_mf = 23.2 mm/s, by hand
+    from the published correlation); Ergun's U_mf at e = 0.4 makes its gradient carry the
+    buoyant weight per height exactly."""
+    ar = RHO_F * (RHO_P - RHO_F) * G * D**3 / MU**2
+    assert ar == pytest.approx(1.2949e5, rel=1e-4)
+    u_wy = wen_yu_minimum_fluidisation(D, RHO_P, RHO_F, MU, G)
+    assert u_wy * RHO_F * D / MU == pytest.approx(math.sqrt(33.7**2 + 0.0408 * ar) - 33.7,
+                                                  rel=1e-12)
+    assert u_wy == pytest.approx(0.02321, rel=1e-3)
+    u_e = ergun_minimum_fluidisation(0.4, D, RHO_P, RHO_F, MU, G)
+    assert ergun_gradient(0.4, u_e, D, RHO_F, MU) == pytest.approx(
+        0.6 * (RHO_P - RHO_F) * G, rel=1e-12)
+
+
+def test_the_branches_of_an_ergun_bed_meet_at_ergun_minimum_fluidisation():
+    """Packed points on Ergun's law (a U + b U^2 exactly) and fluidised ones on the plateau:
+    the analysis recovers Ergun's U_mf to round-off, with two packed points and with three."""
+    e, height = 0.41, 0.05
+    weight = (1 - e) * (RHO_P - RHO_F) * G * height
+    u_mf = ergun_minimum_fluidisation(e, D, RHO_P, RHO_F, MU, G)
+
+    def point(u, dp):
+        return {"summary": {"superficial_velocity": u, "pressure_drop": dp}}
+
+    fluidised = [point(1.5 * u_mf, weight), point(2.0 * u_mf, weight)]
+    for ratios in ([0.4, 0.7], [0.3, 0.5, 0.8]):
+        packed = [point(r * u_mf, ergun_gradient(e, r * u_mf, D, RHO_F, MU) * height)
+                  for r in ratios]
+        assert measured_minimum_fluidisation(packed, fluidised) == pytest.approx(u_mf,
+                                                                                 rel=1e-9)
+    assert measured_minimum_fluidisation(packed[:1], fluidised) is None
+
+
+def test_a_sphere_s_volume_between_two_planes_is_exact():
+    r = np.array([1e-3, 1e-3])
+    z = np.array([0.0, 5e-3])
+    full = 4 / 3 * math.pi * 1e-9
+    assert slab_volume(z, r, -1.0, 1.0) == pytest.approx(2 * full, rel=1e-14)
+    assert slab_volume(z, r, 0.0, 1e-3) == pytest.approx(full / 2, rel=1e-14)
+    # a cap of height h = r/2: pi h^2 (3 r - h) / 3
+    h = 0.5e-3
+    assert slab_volume(z, r, 0.5e-3, 2e-3) == pytest.approx(math.pi * h * h * (3e-3 - h) / 3,
+                                                            rel=1e-12)
+
+
+def test_the_velocity_is_given_one_way_only():
+    sc = {**CONFIG["scenario"], "superficial_velocity": 0.02}
+    with pytest.raises(ConfigError, match="one of superficial_velocity"):
+        parse_config({**CONFIG, "scenario": sc})
+    sc.pop("superficial_velocity")
+    sc.pop("velocity_ratio")
+    with pytest.raises(ConfigError, match="one of superficial_velocity"):
+        parse_config({**CONFIG, "scenario": sc})
