@@ -2,7 +2,6 @@
 checkpoint, and the settling scenario reports its terminal speed."""
 
 import copy
-import json
 import tomllib
 from pathlib import Path
 

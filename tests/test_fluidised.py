@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from lubdem.config import ConfigError, parse_config
-from lubdem.scenarios.fluidised import (ergun_gradient, ergun_minimum_fluidisation,
-                                        slab_volume, wen_yu_minimum_fluidisation)
+from lubdem.coupling import rowe_exponent, terminal_velocity
+from lubdem.scenarios.fluidised import (ergun_gradient, ergun_minimum_fluidisation, expand,
+                                        slab_volume, superficial_velocity,
+                                        wen_yu_minimum_fluidisation)
 from lubdem.validate.cases import measured_minimum_fluidisation
 
 D, RHO_P, RHO_F, MU, G = 2e-3, 2650.0, 1000.0, 1e-3, 9.81
@@ -73,9 +75,34 @@ def test_a_sphere_s_volume_between_two_planes_is_exact():
 
 def test_the_velocity_is_given_one_way_only():
     sc = {**CONFIG["scenario"], "superficial_velocity": 0.02}
-    with pytest.raises(ConfigError, match="one of superficial_velocity"):
+    with pytest.raises(ConfigError, match="exactly one of superficial_velocity"):
         parse_config({**CONFIG, "scenario": sc})
     sc.pop("superficial_velocity")
     sc.pop("velocity_ratio")
-    with pytest.raises(ConfigError, match="one of superficial_velocity"):
+    with pytest.raises(ConfigError, match="given: none"):
         parse_config({**CONFIG, "scenario": sc})
+
+
+def test_each_velocity_key_sets_the_inflow_it_names():
+    """U from velocity_ratio is that multiple of Wen & Yu's U_mf, from
+    terminal_velocity_ratio that fraction of the grain's Schiller-Naumann terminal speed
+    (0.2835 m/s for 2 mm sand in water, Re_t = 567); the inflow face carries it."""
+    u_t = terminal_velocity(D, RHO_P, RHO_F, MU, G)
+    assert u_t == pytest.approx(0.2835, rel=1e-3)
+    for key, ratio, reference in (
+            ("velocity_ratio", 2.0, wen_yu_minimum_fluidisation(D, RHO_P, RHO_F, MU, G)),
+            ("terminal_velocity_ratio", 0.3, u_t)):
+        sc = {k: v for k, v in CONFIG["scenario"].items() if k != "velocity_ratio"}
+        cfg = parse_config({**CONFIG, "scenario": {**sc, key: ratio}})
+        u = superficial_velocity(cfg)
+        assert u == pytest.approx(ratio * reference, rel=1e-12)
+        assert expand(cfg).fluid.grid.boundaries.z_lo.velocity == [0.0, 0.0, u]
+
+
+def test_richardson_zaki_expansion_uses_rowes_exponent():
+    """Rowe's fit runs from 4.7 (creeping flow) to 2.34 (Re_t -> infinity): 2.45 at the water
+    case's Re_t = 567 (by hand), so that at U = 0.5 U_t the bed's porosity is 0.754."""
+    u_t = terminal_velocity(D, RHO_P, RHO_F, MU, G)
+    n = rowe_exponent(RHO_F * u_t * D / MU)
+    assert n == pytest.approx(2.453, abs=2e-3)
+    assert 0.5 ** (1 / n) == pytest.approx(0.754, abs=1e-3)

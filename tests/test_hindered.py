@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from lubdem.config import ConfigError, parse_config
-from lubdem.scenarios.hindered import (closure_settling_velocity, lattice, layout,
-                                       rowe_exponent)
+from lubdem.coupling import rowe_exponent
+from lubdem.coupling.drag import closure_settling_velocity
+from lubdem.scenarios.hindered import lattice, layout
 
 BASE = {
     "run": {"dim": 3, "duration": 0.02, "dt": 2e-5, "vtk": False, "seed": 3},

@@ -2,7 +2,6 @@
 with `lubdem run --restart` ends bitwise identical to an uninterrupted run."""
 
 import json
-import os
 import signal
 import subprocess
 import sys

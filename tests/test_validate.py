@@ -11,7 +11,8 @@ from lubdem.validate import CASES, case_sweep, validate
 
 #: The reduced suite: the liquid where the grid's terminal-speed target holds (10 cP), one
 #: solid fraction under one closure for 0.15 s, two launch speeds either side of the
-#: film's St_c, and a bed of 200 grains in water (a column 4 d across) at three velocities.
+#: film's St_c, and a bed of 200 grains in water (a column 4 d across) at three velocities
+#: below and above U_mf and at 0.2 U_t.
 REDUCED = {"terminal_settling": {"fluid.viscosity": [0.01]},
            "hindered_settling": {"scenario.solid_fraction": [0.1], "case": ["di_felice"],
                                  "run.duration": [0.15]},
@@ -19,7 +20,11 @@ REDUCED = {"terminal_settling": {"fluid.viscosity": [0.01]},
            "minimum_fluidisation": {"scenario.velocity_ratio": [0.4, 0.7, 2.0],
                                     "scenario.count": [200], "scenario.width": [0.008],
                                     "scenario.height": [0.12], "scenario.fill_height": [0.08],
-                                    "run.duration": [0.7], "scenario.measure_from": [0.5]}}
+                                    "run.duration": [0.7], "scenario.measure_from": [0.5]},
+           "bed_expansion": {"scenario.terminal_velocity_ratio": [0.2],
+                             "scenario.count": [200], "scenario.width": [0.008],
+                             "scenario.height": [0.12], "scenario.fill_height": [0.08],
+                             "run.duration": [0.7], "scenario.measure_from": [0.5]}}
 
 
 @pytest.fixture(scope="module")
@@ -98,6 +103,23 @@ def test_a_fluidised_bed_carries_its_buoyant_weight(report):
     assert porosity(plateau) > max(porosity(c) for c in packed) + 0.05
     (u_mf,) = [c for c in checks if c["name"].endswith("U_mf Wen-Yu")]
     assert u_mf["measured"] is not None
+
+
+def test_an_expanded_bed_takes_the_porosity_its_closure_gives_a_uniform_one(report):
+    """200 grains at 0.2 U_t under ergun_wen_yu: the bed's porosity from its height lies
+    within 0.02 of the porosity at which the closure alone holds a uniform bed at that U
+    (the coupling adds no drag of its own; the full case's 1000-grain beds lie within 0.010
+    wherever that porosity is below 0.61); the check against Richardson-Zaki is reported
+    either way. Measured 0.609 against the closure's 0.608 and Richardson-Zaki's 0.519 (the
+    closure's own departure: docs/validation.md)."""
+    out, data = report
+    table = read_results(out / "bed_expansion")
+    rows = {name: column[0] for name, column in table.items()}
+    assert rows["samples"] >= 20
+    assert abs(rows["height_porosity"] - rows["closure_porosity"]) < 0.02
+    (check,) = [c for c in data["cases"] if c["case"] == "bed_expansion"]
+    assert check["reference"] == pytest.approx(rows["richardson_zaki_porosity"])
+    assert check["measured"] == pytest.approx(rows["height_porosity"])
 
 
 def test_the_critical_stokes_number_is_bracketed(report):

@@ -6,7 +6,8 @@ from lubdem.coupling.drag import DRAG_CLOSURES, di_felice, drag_closure, ergun_w
 from lubdem.coupling.grid_fluid import SCHEMES, CouplingInfo, GridFluid
 from lubdem.coupling.interpolation import KERNELS, CellWeights, cell_weights, deposit, interpolate
 from lubdem.coupling.porosity import MIN_POROSITY, PorosityField, cell_porosity
-from lubdem.coupling.still_fluid import StillFluid, schiller_naumann_cd, terminal_velocity
+from lubdem.coupling.still_fluid import (StillFluid, rowe_exponent, schiller_naumann_cd,
+                                        terminal_velocity)
 
 __all__ = [
     "DRAG_CLOSURES",
@@ -26,6 +27,7 @@ __all__ = [
     "ergun_wen_yu",
     "interpolate",
     "register_drag",
+    "rowe_exponent",
     "schiller_naumann_cd",
     "terminal_velocity",
 ]

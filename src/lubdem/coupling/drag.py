@@ -26,6 +26,7 @@ through the generic checks (finite, >= 0, the single-particle limit).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -120,3 +121,43 @@ def particle_coefficient(beta, porosity, volume):
     if np.any(e >= 1.0):
         raise ValueError("particle_coefficient: porosity must be < 1 where a particle is")
     return np.asarray(volume) * np.asarray(beta) / (1.0 - e)
+
+
+def closure_settling_velocity(closure: str, phi: float, d: float, rho_p: float, rho_f: float,
+                              mu: float, g: float) -> float:
+    """The settling speed [m/s] of a uniform suspension at solid fraction ``phi`` under the
+    drag ``closure`` alone: where a grain's drag at the slip U / (1 - phi) (no net volume flux)
+    balances its weight less the mixture's hydrostatic pressure gradient. What the grid
+    coupling gives a suspension that stays uniform, cell by cell; by the same balance, the
+    superficial velocity that holds a uniform fluidised bed at porosity 1 - phi."""
+    from scipy.optimize import brentq
+
+    e = 1.0 - phi
+    vol = math.pi / 6.0 * d**3
+    weight = (rho_p - (e * rho_f + phi * rho_p)) * vol * g
+    beta = drag_closure(closure)
+
+    def residual(u):
+        slip = np.array([u / e])
+        k = float(particle_coefficient(beta(np.array([e]), slip, d, rho_f, mu), e, vol)[0])
+        return k * slip[0] - weight
+
+    return brentq(residual, 1e-9, 100.0, xtol=1e-12, rtol=1e-12)
+
+
+def closure_porosity(closure: str, superficial: float, d: float, rho_p: float, rho_f: float,
+                     mu: float, g: float, packed: float = 0.36) -> float | None:
+    """The porosity of a uniform bed that the ``closure`` alone holds fluidised at the
+    superficial velocity [m/s] (``closure_settling_velocity`` inverted); None where no
+    porosity between ``packed`` and 1 does. A closure discontinuous in e (``ergun_wen_yu``
+    at 0.8) holds a range of velocities at its switch."""
+    from scipy.optimize import brentq
+
+    def excess(e):
+        return closure_settling_velocity(closure, 1.0 - e, d, rho_p, rho_f, mu, g) - superficial
+
+    lo, hi = packed, 1.0 - 1e-9
+    if excess(lo) > 0.0 or excess(hi) < 0.0:
+        return None
+    return brentq(excess, lo, hi, xtol=1e-10)
+

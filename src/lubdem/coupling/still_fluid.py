@@ -179,3 +179,11 @@ def terminal_velocity(diameter: float, rho_p: float, rho_f: float, mu: float,
         return 0.5 * rho_f * schiller_naumann_cd(re) * math.pi * diameter**2 / 4.0 * u * u - weight
 
     return brentq(residual, 1e-12, 100.0, xtol=1e-14, rtol=1e-13)
+
+
+def rowe_exponent(reynolds: float) -> float:
+    """Richardson-Zaki's exponent n at the terminal Reynolds number rho_f U_t d / mu: Rowe's
+    fit to their data (Rowe 1987, Chem. Eng. Sci. 42, 2795),
+    n = (4.7 + 0.41 Re_t^0.75) / (1 + 0.175 Re_t^0.75)."""
+    r = reynolds**0.75
+    return (4.7 + 0.41 * r) / (1.0 + 0.175 * r)

@@ -26,6 +26,22 @@ class Checkpointed:
             setattr(self, name, tuple(value) if isinstance(value, list) else value)
 
 
+class Sampling:
+    """A sampling schedule: ``next_sample`` and ``sample_interval`` [s] (keep ``next_sample``
+    in ``CHECKPOINT``)."""
+
+    next_sample: float
+    sample_interval: float
+
+    def sample_due(self, t: float) -> bool:
+        """Whether to sample at time ``t`` [s]; if so, the next sample is one interval on.
+        (A step's time carries round-off, hence the relative slack.)"""
+        if t < self.next_sample * (1.0 - 1e-12):
+            return False
+        self.next_sample = t + self.sample_interval
+        return True
+
+
 @dataclass(frozen=True)
 class Removed:
     """What left the run through an outlet: how many grains, their kinetic energy and their
@@ -51,3 +67,25 @@ def accumulate(sums: tuple, sample: tuple) -> tuple:
     """Running sums (tuples survive a checkpoint as ``Checkpointed`` attributes) plus one
     sample's terms."""
     return tuple(a + b for a, b in zip(sums, sample))
+
+
+def column_gravity(cfg) -> list[float]:
+    """A column periodic across x and y takes gravity along z: run.gravity, checked, or
+    -9.81 m/s^2 [m/s^2]."""
+    g = list(cfg.run.gravity) if cfg.run.gravity is not None else [0.0, 0.0, -9.81]
+    if g[0] != 0.0 or g[1] != 0.0:
+        raise ValueError(f"run.gravity = {g}: the column is periodic across; gravity must "
+                         "point along z (default: -9.81 m/s^2)")
+    return g
+
+
+def periodic_column(cfg, lo, hi, *, walls, particles, grid):
+    """``cfg`` with a column periodic across x and y over [lo, hi] [m]: its domain, walls,
+    particle groups and fluid grid, and gravity along z (``column_gravity``)."""
+    from lubdem.config import DomainConfig
+
+    return cfg.model_copy(update={
+        "run": cfg.run.model_copy(update={"gravity": column_gravity(cfg)}),
+        "domain": DomainConfig(lo=lo, hi=hi, periodic=[True, True, False]),
+        "walls": walls, "particles": particles,
+        "fluid": cfg.fluid.model_copy(update={"grid": grid})})

@@ -19,7 +19,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
-from lubdem.scenarios.base import Checkpointed, accumulate
+from lubdem.scenarios.base import Checkpointed, Sampling, accumulate
 from lubdem.scenarios.registry import Scenario
 from lubdem.schema import PosFloat, Strict
 
@@ -61,7 +61,7 @@ def surface_angle(mass, x, point, down, side) -> float:
     return math.degrees(math.atan2(offset @ side, offset @ down))
 
 
-class RotatingDrumScenario(Checkpointed):
+class RotatingDrumScenario(Sampling, Checkpointed):
     CHECKPOINT = ("next_sample", "sums", "first_sums", "second_sums", "half_time")
 
     def __init__(self, sim, cfg):
@@ -93,9 +93,8 @@ class RotatingDrumScenario(Checkpointed):
 
     def observe(self, sim) -> None:
         t = sim.state.time
-        if t < self.next_sample * (1.0 - 1e-12):
+        if not self.sample_due(t):
             return
-        self.next_sample = t + self.sample_interval
         a = self.angle()
         sample = (1, a, a * a)
         self.sums = accumulate(self.sums, sample)

@@ -16,7 +16,10 @@ Measured every ``sample_interval`` from ``measure_from`` on, as means over the s
   (between a quarter and three quarters of twice the grains' mean height above the floor;
   each grain's volume in that slab exact, by its spherical caps), away from the floor's
   layering and the rough top; ``bed_height`` H = V_s / (A (1 - e)) [m], the height of a bed
-  of that porosity holding all the grains' volume V_s over the cross-section A.
+  of that porosity holding all the grains' volume V_s over the cross-section A;
+- ``height_porosity``: e from the bed's height, 1 - V_s / (A H) with H twice the grains'
+  mean height above the floor (a uniform bed's height from its centroid), the whole bed's
+  porosity, top included, as bed expansion is measured.
 
 Beside them: ``buoyant_weight_per_area`` (rho_p - rho_f) g V_s / A [Pa], the pressure drop
 a fluidised bed carries, and ``ergun_pressure_drop`` [Pa], Ergun's law (Ergun 1952) over the
@@ -25,7 +28,13 @@ measured height at the measured porosity,
     dP / H = 150 mu (1 - e)^2 U / (e^3 d^2) + 1.75 rho_f (1 - e) U^2 / (e^3 d),
 
 and Wen & Yu's (1966) minimum fluidisation velocity, Re_mf = sqrt(33.7^2 + 0.0408 Ar) - 33.7
-with Ar = rho_f (rho_p - rho_f) g d^3 / mu^2 (``wen_yu_minimum_fluidisation``).
+with Ar = rho_f (rho_p - rho_f) g d^3 / mu^2 (``wen_yu_minimum_fluidisation``). Above U_mf
+the bed expands as Richardson & Zaki (1954) found, U / U_t = e^n: ``richardson_zaki_porosity``
+(U / U_t)^(1/n), with U_t the single grain's terminal speed (``coupling.terminal_velocity``,
+Schiller-Naumann drag) and n from Re_t by Rowe (1987) (``coupling.rowe_exponent``).
+``closure_porosity`` is what the drag closure alone gives a uniform bed at U
+(``coupling.drag.closure_porosity``): where the grid coupling is right, the bed's porosity
+follows it, and its distance from Richardson-Zaki's is the closure's.
 """
 
 from __future__ import annotations
@@ -36,9 +45,11 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from lubdem.coupling import GridFluid
+from lubdem.coupling import GridFluid, rowe_exponent, terminal_velocity
+from lubdem.coupling.drag import closure_porosity
 from lubdem.coupling.interpolation import cap_fraction
-from lubdem.scenarios.base import Checkpointed, accumulate
+from lubdem.scenarios.base import (Checkpointed, Sampling, accumulate, column_gravity,
+                                   periodic_column)
 from lubdem.scenarios.registry import Scenario
 from lubdem.schema import PosFloat, Strict
 
@@ -69,6 +80,10 @@ def wen_yu_minimum_fluidisation(d: float, rho_p: float, rho_f: float, mu: float,
     return (math.sqrt(33.7**2 + 0.0408 * ar) - 33.7) * mu / (rho_f * d)
 
 
+#: The scenario keys that set the superficial velocity, one per run.
+VELOCITY_KEYS = ("superficial_velocity", "velocity_ratio", "terminal_velocity_ratio")
+
+
 class FluidisedBedConfig(Strict):
     """A bed of grains in a column periodic across under a uniform upward flow. The scenario
     builds the column, its floor, the fluid grid and the grains itself: give [fluid] and
@@ -80,11 +95,14 @@ class FluidisedBedConfig(Strict):
     wall_material: str
     """The floor's material."""
     superficial_velocity: Annotated[float, Field(ge=0)] | None = None
-    """The upward flow's superficial velocity U [m/s] (the inflow face's); give this or
-    ``velocity_ratio``."""
+    """The upward flow's superficial velocity U [m/s] (the inflow face's); give this,
+    ``velocity_ratio`` or ``terminal_velocity_ratio``."""
     velocity_ratio: Annotated[float, Field(ge=0)] | None = None
     """U as a multiple of Wen & Yu's minimum fluidisation velocity for these grains and this
     liquid (a sweep over liquids then samples the same part of the curve)."""
+    terminal_velocity_ratio: Annotated[float, Field(ge=0)] | None = None
+    """U as a fraction of the single grain's terminal speed U_t in this liquid
+    (``coupling.terminal_velocity``): the bed expansion's axis."""
     count: Annotated[int, Field(ge=1, le=100_000)] = 1000
     """Number of grains."""
     radius: PosFloat = 1e-3
@@ -111,8 +129,10 @@ class FluidisedBedConfig(Strict):
 
     @model_validator(mode="after")
     def _check(self):
-        if (self.superficial_velocity is None) == (self.velocity_ratio is None):
-            raise ValueError("give one of superficial_velocity [m/s] and velocity_ratio")
+        given = [k for k in VELOCITY_KEYS if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of {', '.join(VELOCITY_KEYS)} (given: "
+                             f"{', '.join(given) or 'none'})")
         if self.entry + self.fill_height >= self.height:
             raise ValueError(f"entry + fill_height ({self.entry + self.fill_height} m) must "
                              f"lie below the column's top ({self.height} m)")
@@ -125,18 +145,16 @@ def _grain_density(cfg) -> float:
     return next(m.density for m in cfg.materials if m.name == cfg.scenario.material)
 
 
-def _gravity(cfg) -> list[float]:
-    return list(cfg.run.gravity) if cfg.run.gravity is not None else [0.0, 0.0, -9.81]
-
-
 def superficial_velocity(cfg) -> float:
-    """The run's superficial velocity U [m/s], from either scenario key."""
+    """The run's superficial velocity U [m/s], from whichever of ``VELOCITY_KEYS`` is given."""
     sc = cfg.scenario
     if sc.superficial_velocity is not None:
         return float(sc.superficial_velocity)
-    return sc.velocity_ratio * wen_yu_minimum_fluidisation(
-        2.0 * sc.radius, _grain_density(cfg), cfg.fluid.density, cfg.fluid.viscosity,
-        float(np.linalg.norm(_gravity(cfg))))
+    args = (2.0 * sc.radius, _grain_density(cfg), cfg.fluid.density, cfg.fluid.viscosity,
+            float(np.linalg.norm(column_gravity(cfg))))
+    if sc.velocity_ratio is not None:
+        return sc.velocity_ratio * wen_yu_minimum_fluidisation(*args)
+    return sc.terminal_velocity_ratio * terminal_velocity(*args)
 
 
 def slab_volume(z: np.ndarray, r: np.ndarray, lo: float, hi: float) -> float:
@@ -157,7 +175,7 @@ def _cells(sc) -> list[int]:
 
 def expand(cfg):
     """The config with the column's domain, floor, grains and fluid grid."""
-    from lubdem.config import (BoundariesConfig, DomainConfig, FaceConfig, FluidGridConfig,
+    from lubdem.config import (BoundariesConfig, FaceConfig, FluidGridConfig,
                                ParticleGroupConfig, PlaneWallConfig)
     from lubdem.placement import random_positions
 
@@ -177,18 +195,10 @@ def expand(cfg):
         z_hi=FaceConfig(kind="outflow"))
     grid = FluidGridConfig(lo=lo, hi=hi, cells=_cells(sc), boundaries=faces,
                            interval=sc.fluid_interval, closure=sc.closure)
-    g = _gravity(cfg)
-    if g[0] != 0.0 or g[1] != 0.0:
-        raise ValueError(f"run.gravity = {g}: the column is periodic across; gravity must "
-                         "point along z (default: -9.81 m/s^2)")
-    return cfg.model_copy(update={
-        "run": cfg.run.model_copy(update={"gravity": list(g)}),
-        "domain": DomainConfig(lo=lo, hi=hi, periodic=[True, True, False]),
-        "walls": [floor], "particles": [grains],
-        "fluid": cfg.fluid.model_copy(update={"grid": grid})})
+    return periodic_column(cfg, lo, hi, walls=[floor], particles=[grains], grid=grid)
 
 
-class FluidisedBedScenario(Checkpointed):
+class FluidisedBedScenario(Sampling, Checkpointed):
     CHECKPOINT = ("next_sample", "sums")
 
     def __init__(self, sim, cfg):
@@ -208,10 +218,12 @@ class FluidisedBedScenario(Checkpointed):
         f = cfg.fluid
         self.rho_f, self.mu = f.density, f.viscosity
         self.rho_p = _grain_density(cfg)
+        self.closure = sc.closure
         self.g = float(np.linalg.norm(sim.system.gravity))
         self.next_sample = sim.state.time + sc.measure_from
         self.sample_interval = sc.sample_interval
-        self.sums = (0, 0.0, 0.0, 0.0)  # n, pressure drop, its square, bed porosity
+        # n, pressure drop, its square, bed porosity, porosity from the bed's height
+        self.sums = (0, 0.0, 0.0, 0.0, 0.0)
 
     def pressure_drop(self) -> float:
         state = self.fluid.state
@@ -224,34 +236,45 @@ class FluidisedBedScenario(Checkpointed):
         """e in the middle half of the bed (module doc)."""
         p = self.sim.state.particles
         z = p.x[:, 2]
-        top = 2.0 * float((z - self.floor).mean())  # a first estimate of the bed's height
+        top = self.mean_height()
         lo, hi = self.floor + 0.25 * top, self.floor + 0.75 * top
         return 1.0 - slab_volume(z, p.radius, lo, hi) / (self.area * (hi - lo))
+
+    def mean_height(self) -> float:
+        """Twice the grains' mean height above the floor [m]: the height of a uniform bed
+        with their volume's centroid, whatever its top looks like."""
+        return 2.0 * float((self.sim.state.particles.x[:, 2] - self.floor).mean())
+
+    def height_porosity(self) -> float:
+        """e of a uniform bed of the grains' mean height (``mean_height``)."""
+        return 1.0 - self.solid_volume() / (self.area * self.mean_height())
 
     def solid_volume(self) -> float:
         return float((4.0 / 3.0 * math.pi * self.sim.state.particles.radius**3).sum())
 
     def observe(self, sim) -> None:
-        t = sim.state.time
-        if t < self.next_sample * (1.0 - 1e-12):
+        if not self.sample_due(sim.state.time):
             return
-        self.next_sample = t + self.sample_interval
         dp = self.pressure_drop()
-        self.sums = accumulate(self.sums, (1, dp, dp * dp, self.bed_porosity()))
+        self.sums = accumulate(self.sums, (1, dp, dp * dp, self.bed_porosity(),
+                                           self.height_porosity()))
 
     def series_row(self, sim) -> dict:
         e = self.bed_porosity()
         return {"pressure_drop": self.pressure_drop(), "bed_porosity": e,
-                "bed_height": self.solid_volume() / (self.area * (1.0 - e))}
+                "bed_height": self.solid_volume() / (self.area * (1.0 - e)),
+                "height_porosity": self.height_porosity()}
 
     def summary(self) -> dict:
-        n, s, ss, se = self.sums
+        n, s, ss, se, sh = self.sums
         p = self.sim.state.particles
         solid = self.solid_volume()
         dp = s / n if n else None
         e = se / n if n else None
         height = solid / (self.area * (1.0 - e)) if n else None
         args = (self.d, self.rho_p, self.rho_f, self.mu, self.g)
+        u_t = terminal_velocity(*args)
+        exponent = rowe_exponent(self.rho_f * u_t * self.d / self.mu)
         return {
             "pressure_drop": dp,
             "pressure_drop_std": math.sqrt(max(ss / n - dp * dp, 0.0)) if n else None,
@@ -264,6 +287,12 @@ class FluidisedBedScenario(Checkpointed):
             "ergun_minimum_fluidisation": (ergun_minimum_fluidisation(e, *args)
                                            if n else None),
             "wen_yu_minimum_fluidisation": wen_yu_minimum_fluidisation(*args),
+            "height_porosity": sh / n if n else None,
+            "terminal_velocity": u_t,
+            "richardson_zaki_exponent": exponent,
+            "richardson_zaki_porosity": (self.u / u_t) ** (1.0 / exponent),
+            "closure": self.closure,
+            "closure_porosity": closure_porosity(self.closure, self.u, *args),
             "particle_diameter": self.d,
             "particle_density": self.rho_p,
             "fluid_density": self.rho_f,
@@ -286,8 +315,13 @@ SCENARIO = Scenario(
         "bed carries), `ergun_pressure_drop` [Pa] (Ergun's law over the measured height at "
         "the measured porosity), `ergun_minimum_fluidisation` (the superficial velocity at "
         "which Ergun's law at that porosity carries the bed) and "
-        "`wen_yu_minimum_fluidisation` [m/s] (Wen & Yu 1966), the set-up "
+        "`wen_yu_minimum_fluidisation` [m/s] (Wen & Yu 1966), `height_porosity` (from "
+        "twice the grains' mean height above the floor) against `richardson_zaki_porosity` "
+        "((U / U_t)^(1/n), with `terminal_velocity` U_t [m/s] and "
+        "`richardson_zaki_exponent` n, Rowe 1987) and `closure_porosity` (the porosity at "
+        "which the drag `closure` alone holds a uniform bed at U; null where none does), "
+        "the set-up "
         "(`particle_diameter` [m], `particle_density`, `fluid_density` [kg/m^3], "
         "`fluid_viscosity` [Pa s]), `samples` and `n_particles`; `run.h5 /series` gains "
-        "`pressure_drop` [Pa], `bed_porosity` and `bed_height` [m] "
+        "`pressure_drop` [Pa], `bed_porosity`, `bed_height` [m] and `height_porosity` "
         "([validation](validation.md)).")

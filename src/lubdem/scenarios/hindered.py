@@ -34,11 +34,10 @@ from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import Field, model_validator
-from scipy.optimize import brentq
 
-from lubdem.coupling import terminal_velocity
-from lubdem.coupling.drag import drag_closure, particle_coefficient
-from lubdem.scenarios.base import Checkpointed, accumulate
+from lubdem.coupling import rowe_exponent, terminal_velocity
+from lubdem.coupling.drag import closure_settling_velocity
+from lubdem.scenarios.base import Checkpointed, Sampling, accumulate, periodic_column
 from lubdem.scenarios.registry import Scenario, own_grains, own_walls
 from lubdem.schema import PosFloat, Strict
 
@@ -48,31 +47,6 @@ BAND_MARGIN = 3.0
 #: sediment; slabs are ``SLAB`` grain diameters thick.
 SEDIMENT_SPEED = 0.5
 SLAB = 2.0
-
-
-def closure_settling_velocity(closure: str, phi: float, d: float, rho_p: float, rho_f: float,
-                              mu: float, g: float) -> float:
-    """The settling speed [m/s] of a uniform suspension at solid fraction ``phi`` under the
-    drag ``closure`` alone: where a grain's drag at the slip U / (1 - phi) (no net volume flux)
-    balances its weight less the mixture's hydrostatic pressure gradient. What the grid
-    coupling gives a suspension that stays uniform, cell by cell."""
-    e = 1.0 - phi
-    vol = math.pi / 6.0 * d**3
-    weight = (rho_p - (e * rho_f + phi * rho_p)) * vol * g
-    beta = drag_closure(closure)
-
-    def residual(u):
-        slip = np.array([u / e])
-        k = float(particle_coefficient(beta(np.array([e]), slip, d, rho_f, mu), e, vol)[0])
-        return k * slip[0] - weight
-
-    return brentq(residual, 1e-9, 100.0, xtol=1e-12, rtol=1e-12)
-
-
-def rowe_exponent(reynolds: float) -> float:
-    """Richardson-Zaki's n at the terminal Reynolds number (Rowe 1987)."""
-    r = reynolds**0.75
-    return (4.7 + 0.41 * r) / (1.0 + 0.175 * r)
 
 
 class HinderedSettlingConfig(Strict):
@@ -156,7 +130,7 @@ def column_height(sc) -> float:
 
 def expand(cfg):
     """The config with the column's domain, floor and lid, grains and fluid grid."""
-    from lubdem.config import (BoundariesConfig, DomainConfig, FaceConfig, FluidGridConfig,
+    from lubdem.config import (BoundariesConfig, FaceConfig, FluidGridConfig,
                                ParticleGroupConfig, PlaneWallConfig)
 
     sc = cfg.scenario
@@ -175,15 +149,7 @@ def expand(cfg):
                              z_lo=FaceConfig(kind="no_slip"), z_hi=FaceConfig(kind="no_slip"))
     grid = FluidGridConfig(lo=lo, hi=hi, cells=cells, boundaries=faces,
                            interval=sc.fluid_interval, closure=sc.closure)
-    g = cfg.run.gravity if cfg.run.gravity is not None else [0.0, 0.0, -9.81]
-    if g[0] != 0.0 or g[1] != 0.0:
-        raise ValueError(f"run.gravity = {g}: the column is periodic across; gravity must "
-                         "point along z (default: -9.81 m/s^2)")
-    return cfg.model_copy(update={
-        "run": cfg.run.model_copy(update={"gravity": list(g)}),
-        "domain": DomainConfig(lo=lo, hi=hi, periodic=[True, True, False]),
-        "walls": walls, "particles": [grains],
-        "fluid": cfg.fluid.model_copy(update={"grid": grid})})
+    return periodic_column(cfg, lo, hi, walls=walls, particles=[grains], grid=grid)
 
 
 def check(cfg) -> None:
@@ -191,7 +157,7 @@ def check(cfg) -> None:
         raise ValueError("scenario 'hindered_settling' is 3D: set run.dim = 3")
 
 
-class HinderedSettlingScenario(Checkpointed):
+class HinderedSettlingScenario(Sampling, Checkpointed):
     CHECKPOINT = ("next_sample", "speed_sums", "front_sums", "front_start", "last_front",
                   "last_sediment", "done_measuring")
 
@@ -239,9 +205,8 @@ class HinderedSettlingScenario(Checkpointed):
 
     def observe(self, sim) -> None:
         t = sim.state.time
-        if self.done_measuring or t < self.next_sample * (1.0 - 1e-12):
+        if self.done_measuring or not self.sample_due(t):
             return
-        self.next_sample = t + self.sample_interval
         front, sediment = self.front(), self.sediment_top()
         self.last_front, self.last_sediment = front, sediment
         margin = BAND_MARGIN * self.d

@@ -29,7 +29,7 @@ from pydantic import Field, model_validator
 
 from lubdem.analysis.energy import BUDGET_RESIDUALS, BUDGET_TERMS, energy_budget, energy_row
 from lubdem.coupling.still_fluid import added_mass
-from lubdem.scenarios.base import Checkpointed, accumulate, remove_through_outlet
+from lubdem.scenarios.base import Checkpointed, Sampling, accumulate, remove_through_outlet
 from lubdem.scenarios.registry import Scenario
 from lubdem.schema import PosFloat, Strict, Vec
 
@@ -99,7 +99,7 @@ def _slope(sums) -> float | None:
     return (n * stm - st * sm) / den if n >= 3 and den > 0.0 else None
 
 
-class HopperDischargeScenario(Checkpointed):
+class HopperDischargeScenario(Sampling, Checkpointed):
     CHECKPOINT = ("open_time", "opened", "mass_open", "bulk_density", "grain_diameter",
                   "kinetic_energy_open", "discharged_mass", "grains_discharged",
                   "outlet_energy", "next_sample", "fit_sums", "lower_sums", "upper_sums",
@@ -140,9 +140,8 @@ class HopperDischargeScenario(Checkpointed):
     # -- per step -------------------------------------------------------------------------
     def observe(self, sim) -> None:
         t = sim.state.time
-        if t < self.next_sample * (1.0 - 1e-12):
+        if not self.sample_due(t):
             return
-        self.next_sample = t + self.sample_interval
         p = sim.state.particles
         if not self.opened:
             self._open(p)

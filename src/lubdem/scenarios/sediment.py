@@ -36,7 +36,7 @@ from lubdem.analysis.energy import BUDGET_RESIDUALS, BUDGET_TERMS, energy_budget
 from lubdem.coupling import terminal_velocity
 from lubdem.coupling.drag import drag_closure, particle_coefficient
 from lubdem.coupling.porosity import MIN_POROSITY
-from lubdem.scenarios.base import Checkpointed, remove_through_outlet
+from lubdem.scenarios.base import Checkpointed, Sampling, remove_through_outlet
 from lubdem.scenarios.registry import Scenario, own_grains, own_walls
 from lubdem.schema import PosFloat, Strict
 from lubdem.state import kinetic_energies
@@ -199,7 +199,7 @@ def expand(cfg):
         "fluid": cfg.fluid.model_copy(update={"grid": grid})})
 
 
-class SedimentScenario(Checkpointed):
+class SedimentScenario(Sampling, Checkpointed):
     CHECKPOINT = ("n0", "cumulative_ke", "cumulative_rotational_ke", "outlet_count",
                   "outlet_energy", "outlet_kinetic_energy", "next_sample", "tracker_state",
                   "clump_summary", "peak_suspended_clumps", "suspended_clump_time",
@@ -252,11 +252,10 @@ class SedimentScenario(Checkpointed):
             self.outlet_kinetic_energy += gone.kinetic_energy
             self.outlet_energy += gone.energy
             self.outlet_count += gone.count
-        if t >= self.next_sample * (1.0 - 1e-12):
+        if self.sample_due(t):
             self.suspended_clump_time += self.sample_interval * \
                 self.clump_summary["clumps_suspended"]
             self.sample(sim)
-            self.next_sample = t + self.sample_interval
 
     def sample(self, sim) -> None:
         p = sim.state.particles

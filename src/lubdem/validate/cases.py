@@ -115,7 +115,7 @@ def hindered_checks(points: list[dict]) -> list[Check]:
 def hindered_figure(points: list[dict], png: Path) -> Path:
     import numpy as np
 
-    from lubdem.scenarios.hindered import closure_settling_velocity
+    from lubdem.coupling.drag import closure_settling_velocity
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(5.5, 3.8), dpi=120)
@@ -175,10 +175,15 @@ def measured_minimum_fluidisation(packed: list[dict], fluidised: list[dict]) -> 
     return (-a + math.sqrt(disc)) / (2.0 * b) if disc >= 0 else None
 
 
-def _by_liquid(points: list[dict]) -> dict[str, list[dict]]:
+def _by_liquid(points: list[dict], axis: str = "scenario.velocity_ratio"
+               ) -> dict[str, list[dict]]:
+    """The points by the sweep's [[cases]] name (the liquid) and, where the sweep varies it,
+    the drag closure, each group sorted along ``axis``."""
     out: dict[str, list[dict]] = {}
-    for p in sorted(points, key=lambda p: p["params"]["scenario.velocity_ratio"]):
-        out.setdefault(p["params"].get("case", ""), []).append(p)
+    for p in sorted(points, key=lambda p: p["params"][axis]):
+        name = " ".join(str(p["params"][k]) for k in ("case", "scenario.closure")
+                        if k in p["params"])
+        out.setdefault(name, []).append(p)
     return out
 
 
@@ -187,33 +192,31 @@ def fluidisation_checks(points: list[dict]) -> list[Check]:
     for liquid, mine in _by_liquid(points).items():
         packed = [p for p in mine if p["params"]["scenario.velocity_ratio"] < 1.0]
         fluidised = [p for p in mine if p["params"]["scenario.velocity_ratio"] > 1.0]
-        for p in packed:
-            s = p["summary"]
-            out.append(compare("minimum_fluidisation",
-                               f"minimum_fluidisation {liquid} packed {_label(p['params'])}",
-                               "pressure drop [Pa]", s["ergun_pressure_drop"],
-                               s["pressure_drop"], PACKED_TOLERANCE,
-                               note=f"bed porosity {s['bed_porosity']:.3f}"))
-        for p in fluidised:
-            s = p["summary"]
-            out.append(compare("minimum_fluidisation",
-                               f"minimum_fluidisation {liquid} plateau {_label(p['params'])}",
-                               "pressure drop [Pa]", s["buoyant_weight_per_area"],
-                               s["pressure_drop"], PLATEAU_TOLERANCE,
-                               note=f"bed porosity {s['bed_porosity']:.3f}"))
+        # Below U_mf against Ergun at the bed's porosity, above it against the bed's weight.
+        for branch, reference, tolerance, group in (
+                ("packed", "ergun_pressure_drop", PACKED_TOLERANCE, packed),
+                ("plateau", "buoyant_weight_per_area", PLATEAU_TOLERANCE, fluidised)):
+            for p in group:
+                s = p["summary"]
+                out.append(compare(
+                    "minimum_fluidisation",
+                    f"minimum_fluidisation {liquid} {branch} {_label(p['params'])}",
+                    "pressure drop [Pa]", s[reference], s["pressure_drop"], tolerance,
+                    note=f"bed porosity {s['bed_porosity']:.3f}"))
         u_mf = measured_minimum_fluidisation(packed, fluidised)
         e = [p["summary"]["ergun_minimum_fluidisation"] for p in packed]
         ergun = sum(e) / len(e) if e else None
         wen_yu = mine[0]["summary"]["wen_yu_minimum_fluidisation"] if mine else None
         note = ("the packed branch (dP = a U + b U^2 through the packed points) meets the "
                 "fluidised points' mean drop")
-        out.append(compare("minimum_fluidisation", f"minimum_fluidisation {liquid} U_mf "
-                           "Ergun", "minimum fluidisation velocity [m/s]", ergun, u_mf,
-                           MINIMUM_FLUIDISATION_ERGUN_TOLERANCE,
-                           note=note + ", against Ergun at the packed points' mean porosity"))
-        out.append(compare("minimum_fluidisation", f"minimum_fluidisation {liquid} U_mf "
-                           "Wen-Yu", "minimum fluidisation velocity [m/s]", wen_yu, u_mf,
-                           MINIMUM_FLUIDISATION_WEN_YU_TOLERANCE, note=note))
+        for against, reference, tolerance, more in (
+                ("Ergun", ergun, MINIMUM_FLUIDISATION_ERGUN_TOLERANCE,
+                 ", against Ergun at the packed points' mean porosity"),
+                ("Wen-Yu", wen_yu, MINIMUM_FLUIDISATION_WEN_YU_TOLERANCE, "")):
+            out.append(compare("minimum_fluidisation",
+                               f"minimum_fluidisation {liquid} U_mf {against}",
+                               "minimum fluidisation velocity [m/s]", reference, u_mf,
+                               tolerance, note=note + more))
     return out
 
 
@@ -240,10 +243,14 @@ def fluidisation_figure(points: list[dict], png: Path) -> Path:
                                               s[0]["fluid_density"], s[0]["fluid_viscosity"])
                                * h / s[0]["buoyant_weight_per_area"] for x in u], "--",
                     color=color, lw=1, label=f"Ergun at e = {e:.3f}")
+        packed_points = [p for p in mine if p["params"]["scenario.velocity_ratio"] < 1.0]
         u_mf = measured_minimum_fluidisation(
-            [p for p in mine if p["params"]["scenario.velocity_ratio"] < 1.0],
-            [p for p in mine if p["params"]["scenario.velocity_ratio"] > 1.0])
+            packed_points, [p for p in mine if p["params"]["scenario.velocity_ratio"] > 1.0])
         if u_mf is not None:
+            a, b = packed_branch(packed_points)
+            u = np.linspace(0.0, u_mf, 50)
+            ax.plot(u / u_wy, (a * u + b * u * u) / s[0]["buoyant_weight_per_area"], "-",
+                    color=color, lw=0.8)
             ax.axvline(u_mf / u_wy, color=color, ls=":", lw=1)
     ax.axhline(1.0, color="k", lw=0.8, label="buoyant weight per area")
     ax.axhspan(1 - PLATEAU_TOLERANCE, 1 + PLATEAU_TOLERANCE, color="0.88")
@@ -251,7 +258,73 @@ def fluidisation_figure(points: list[dict], png: Path) -> Path:
     ax.set_ylim(0.0, 1.4)
     return _finish(fig, ax, png, "U / U_mf (Wen & Yu 1966) [-]",
                    "pressure drop / buoyant weight per area [-]",
-                   "minimum fluidisation, 1000 grains of 2 mm sand (dotted: measured U_mf)")
+                   "minimum fluidisation, 1000 grains of 2 mm sand\n(solid: a U + b U^2 "
+                   "through the packed points; dotted: U_mf)")
+
+
+# -- bed expansion ----------------------------------------------------------------------------
+EXPANSION_TOLERANCE = 0.03  #: absolute, in porosity; the validation issue's target
+EXPANSION_AXIS = "scenario.terminal_velocity_ratio"
+
+
+def _num(x) -> str:
+    return "none" if x is None else f"{x:.3f}"
+
+
+def expansion_checks(points: list[dict]) -> list[Check]:
+    out = []
+    for liquid, mine in _by_liquid(points, EXPANSION_AXIS).items():
+        for p in mine:
+            s = p["summary"]
+            out.append(compare(
+                "bed_expansion", f"bed_expansion {liquid} {_label(p['params'])}",
+                "bed porosity from its height [-]", s["richardson_zaki_porosity"],
+                s["height_porosity"], EXPANSION_TOLERANCE, relative=False,
+                note=(f"n = {s['richardson_zaki_exponent']:.3f}; {s['closure']} alone "
+                      f"holds a uniform bed at e = {_num(s['closure_porosity'])}; middle-half "
+                      f"porosity {s['bed_porosity']:.3f}; U / U_mf (Wen & Yu) "
+                      f"{s['superficial_velocity'] / s['wen_yu_minimum_fluidisation']:.2f}")))
+    return out
+
+
+def expansion_figure(points: list[dict], png: Path) -> Path:
+    """One panel per liquid: Richardson-Zaki with the tolerance band, and per closure the
+    measured porosities beside what the closure alone gives a uniform bed."""
+    import numpy as np
+
+    plt = _pyplot()
+    liquids: dict[str, list[dict]] = {}
+    for p in points:
+        liquids.setdefault(p["params"].get("case", ""), []).append(p)
+    fig, axes = plt.subplots(1, max(len(liquids), 1), figsize=(3.6 * max(len(liquids), 1),
+                                                                3.8), dpi=120, squeeze=False)
+    for ax, (liquid, mine) in zip(axes[0], liquids.items()):
+        s0 = mine[0]["summary"]
+        n = s0["richardson_zaki_exponent"]
+        ratio = [p["summary"]["superficial_velocity"] / p["summary"]["terminal_velocity"]
+                 for p in mine]
+        u = np.linspace(0.5 * min(ratio), 1.1 * max(ratio), 100)
+        ax.plot(u, u ** (1.0 / n), "k-", lw=1, label=f"Richardson-Zaki, n = {n:.2f}")
+        ax.fill_between(u, u ** (1.0 / n) - EXPANSION_TOLERANCE,
+                        u ** (1.0 / n) + EXPANSION_TOLERANCE, color="0.88")
+        for k, (name, group) in enumerate(_by_liquid(mine, EXPANSION_AXIS).items()):
+            s = [p["summary"] for p in group]
+            x = [m["superficial_velocity"] / m["terminal_velocity"] for m in s]
+            ax.plot(x, [m["height_porosity"] for m in s], "o", color=f"C{k}",
+                    label=f"{s[0]['closure']}: measured")
+            ax.plot(x, [np.nan if m["closure_porosity"] is None else m["closure_porosity"]
+                        for m in s], ":", color=f"C{k}", lw=1.2,
+                    label=f"{s[0]['closure']} alone, uniform bed")
+        ax.set_title(f"{liquid} ({s0['fluid_viscosity'] * 1e3:g} cP)", fontsize=9)
+        ax.set_xlabel("U / U_t [-]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6.5, loc="upper left")
+    axes[0][0].set_ylabel("bed porosity from its height [-]")
+    fig.suptitle("bed expansion, 1000 grains of 2 mm sand", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(png)
+    plt.close(fig)
+    return Path(png)
 
 
 # -- the drop test's critical Stokes number --------------------------------------------------
@@ -349,8 +422,9 @@ CASES = (
                                               "scale": "log"}}),
     Case(name="minimum_fluidisation", title="Minimum fluidisation",
          checks="1000 grains of 2 mm sand in a column periodic across (12 x 12 mm, cells of "
-                "2 d) under an upward flow at 0.4, 0.7, 1.5 and 2 times Wen & Yu's U_mf, in "
-                "water (default) and in 3 and 10 cP liquids (--full): the bed's pressure drop "
+                "2 d) under an upward flow at 0.4, 0.7, 0.85, 1.5 and 2 times Wen & Yu's "
+                "U_mf, in water (default) and in 3 and 10 cP liquids (--full): the bed's "
+                "pressure drop "
                 "against Ergun's law at the bed's measured porosity below U_mf and against "
                 "its buoyant weight per area above it, and U_mf where the two branches meet.",
          reference="Ergun (1952) at the measured porosity; the buoyant weight per area (a "
@@ -358,4 +432,15 @@ CASES = (
                    "33.7.",
          sweep="minimum_fluidisation.toml", evaluate=fluidisation_checks,
          figure=fluidisation_figure, default_cases=("water",)),
+    Case(name="bed_expansion", title="Bed expansion",
+         checks="The fluidisation column (1000 grains of 2 mm sand, 12 x 12 mm across, 300 mm "
+                "high) at 0.1 to 0.5 times the single grain's terminal speed U_t, in water "
+                "(default) and in 3 and 10 cP liquids under either drag closure (--full): the "
+                "bed's porosity from its height (twice the grains' mean height above the "
+                "floor), beside what the closure alone gives a uniform bed.",
+         reference="Richardson & Zaki (1954), U / U_t = e^n, with n from the terminal "
+                   "Reynolds number by Rowe (1987) and U_t from Schiller-Naumann.",
+         sweep="bed_expansion.toml", evaluate=expansion_checks, figure=expansion_figure,
+         default_cases=("water",),
+         full_vary={"scenario.closure": ["ergun_wen_yu", "di_felice"]}),
 )
