@@ -295,11 +295,17 @@ class _Run:
         if progress:
             from tqdm import tqdm
 
-            bar = tqdm(total=self.cfg.run.duration, initial=self.cfg.run.duration -
-                       (self.t_end - state.time), unit="s", mininterval=0.5, smoothing=0.1,
+            total = self.cfg.run.duration
+            bar = tqdm(total=total, initial=total - (self.t_end - state.time), unit="s",
+                       mininterval=0.5, smoothing=0.1,
                        bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s simulated "
                                   "[{elapsed}<{remaining}]")
-        shown = state.time
+
+            def show():
+                # Absolute, not a sum of increments, and capped: the last step may pass
+                # t_end by round-off, and tqdm warns beyond its total.
+                bar.n = min(total, total - (self.t_end - state.time))
+                bar.update(0)
         try:
             with _Stop() as stop:
                 while state.time < self.t_end - 0.5 * system.dt:
@@ -313,8 +319,7 @@ class _Run:
                         self.check()
                         o.write_frame(state)
                     if bar is not None and state.step % 200 == 0:
-                        bar.update(state.time - shown)
-                        shown = state.time
+                        show()
                     if done:
                         break
                     if o.checkpoint_every(state.time):
@@ -334,6 +339,7 @@ class _Run:
             raise health.BlowUp(f"{exc}. State at the stop: {path}{last}") from None
         finally:
             if bar is not None:
+                show()
                 bar.close()
             _flush_unless_failing(o.rf)
         summary = {
