@@ -93,7 +93,7 @@ def test_each_velocity_key_sets_the_inflow_it_names():
             ("velocity_ratio", 2.0, wen_yu_minimum_fluidisation(D, RHO_P, RHO_F, MU, G)),
             ("terminal_velocity_ratio", 0.3, u_t)):
         sc = {k: v for k, v in CONFIG["scenario"].items() if k != "velocity_ratio"}
-        cfg = parse_config({**CONFIG, "scenario": {**sc, key: ratio}})
+        cfg = parse_config({**CONFIG, "scenario": {**sc, key: ratio, "count": 50}})
         u = superficial_velocity(cfg)
         assert u == pytest.approx(ratio * reference, rel=1e-12)
         assert expand(cfg).fluid.grid.boundaries.z_lo.velocity == [0.0, 0.0, u]
