@@ -106,3 +106,16 @@ def test_richardson_zaki_expansion_uses_rowes_exponent():
     n = rowe_exponent(RHO_F * u_t * D / MU)
     assert n == pytest.approx(2.453, abs=2e-3)
     assert 0.5 ** (1 / n) == pytest.approx(0.754, abs=1e-3)
+
+
+def test_the_coupling_scheme_and_kernel_reach_the_grid():
+    """The column's grid takes the scenario's scheme and kernel (its sensitivity study varies
+    them; docs/validation.md); the defaults are the grid's own."""
+    sc = {**CONFIG["scenario"], "count": 50}
+    grid = expand(parse_config({**CONFIG, "scenario": sc})).fluid.grid
+    assert (grid.scheme, grid.kernel) == ("cell_mean", "overlap")
+    cfg = parse_config({**CONFIG, "scenario": {**sc, "scheme": "interpolated", "kernel": "hat"}})
+    assert (expand(cfg).fluid.grid.scheme, expand(cfg).fluid.grid.kernel) == ("interpolated",
+                                                                              "hat")
+    with pytest.raises(ConfigError, match="scheme"):
+        parse_config({**CONFIG, "scenario": {**sc, "scheme": "nearest"}})
