@@ -9,6 +9,7 @@ import pytest
 
 from lubdem.config import ConfigError, parse_config
 from lubdem.coupling import rowe_exponent, terminal_velocity
+from lubdem.scenarios import registry
 from lubdem.scenarios.fluidised import (ergun_gradient, ergun_minimum_fluidisation, expand,
                                         slab_volume, superficial_velocity,
                                         wen_yu_minimum_fluidisation)
@@ -108,14 +109,21 @@ def test_richardson_zaki_expansion_uses_rowes_exponent():
     assert 0.5 ** (1 / n) == pytest.approx(0.754, abs=1e-3)
 
 
-def test_the_coupling_scheme_and_kernel_reach_the_grid():
-    """The column's grid takes the scenario's scheme and kernel (its sensitivity study varies
-    them; docs/validation.md); the defaults are the grid's own."""
-    sc = {**CONFIG["scenario"], "count": 50}
-    grid = expand(parse_config({**CONFIG, "scenario": sc})).fluid.grid
-    assert (grid.scheme, grid.kernel) == ("cell_mean", "overlap")
-    cfg = parse_config({**CONFIG, "scenario": {**sc, "scheme": "interpolated", "kernel": "hat"}})
-    assert (expand(cfg).fluid.grid.scheme, expand(cfg).fluid.grid.kernel) == ("interpolated",
-                                                                              "hat")
+@pytest.mark.parametrize("kind", ["fluidised_bed", "hindered_settling"])
+def test_the_coupling_choices_reach_the_columns_grid(kind):
+    """The closure, scheme and kernel of a scenario that builds its own grid
+    (``scenarios.base.grid_coupling``) reach that grid, with the grid's own defaults; its
+    sensitivity study varies them (docs/validation.md)."""
+    sc = ({**CONFIG["scenario"], "count": 50} if kind == "fluidised_bed" else
+          {"kind": kind, "material": "sand", "wall_material": "steel", "solid_fraction": 0.1})
+
+    def grid(**keys):
+        cfg = parse_config({**CONFIG, "scenario": {**sc, **keys}})
+        grid = registry.get(kind).expand(cfg).fluid.grid
+        return grid.closure, grid.scheme, grid.kernel
+
+    assert grid() == ("ergun_wen_yu", "cell_mean", "overlap")
+    assert grid(closure="di_felice", scheme="interpolated", kernel="hat") == (
+        "di_felice", "interpolated", "hat")
     with pytest.raises(ConfigError, match="scheme"):
-        parse_config({**CONFIG, "scenario": {**sc, "scheme": "nearest"}})
+        grid(scheme="nearest")

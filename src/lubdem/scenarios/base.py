@@ -4,10 +4,20 @@ an outlet with their energy booked."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
 from lubdem.analysis.energy import potential_energy
+from lubdem.coupling.drag import DRAG_CLOSURES
+from lubdem.coupling.grid_fluid import SCHEMES
+from lubdem.coupling.interpolation import KERNELS
+
+#: Types of the [scenario] keys ``closure``, ``scheme`` and ``kernel`` of a scenario that
+#: builds its own fluid grid: the grid coupling's names for them (``grid_coupling``).
+Closure = Literal[tuple(DRAG_CLOSURES)]
+Scheme = Literal[SCHEMES]
+Kernel = Literal[KERNELS]
 
 
 class Checkpointed:
@@ -89,3 +99,10 @@ def periodic_column(cfg, lo, hi, *, walls, particles, grid):
         "domain": DomainConfig(lo=lo, hi=hi, periodic=[True, True, False]),
         "walls": walls, "particles": particles,
         "fluid": cfg.fluid.model_copy(update={"grid": grid})})
+
+
+def grid_coupling(sc) -> dict:
+    """The [fluid.grid] coupling keys of a scenario's own grid, from its [scenario] keys
+    ``fluid_interval``, ``closure``, ``scheme`` and ``kernel``."""
+    return {"interval": sc.fluid_interval, "closure": sc.closure, "scheme": sc.scheme,
+            "kernel": sc.kernel}

@@ -47,10 +47,9 @@ from pydantic import Field, model_validator
 
 from lubdem.coupling import GridFluid, rowe_exponent, terminal_velocity
 from lubdem.coupling.drag import closure_porosity
-from lubdem.coupling.grid_fluid import SCHEMES
-from lubdem.coupling.interpolation import KERNELS, cap_fraction
-from lubdem.scenarios.base import (Checkpointed, Sampling, accumulate, column_gravity,
-                                   periodic_column)
+from lubdem.coupling.interpolation import cap_fraction
+from lubdem.scenarios.base import (Checkpointed, Closure, Kernel, Sampling, Scheme,
+                                   accumulate, column_gravity, grid_coupling, periodic_column)
 from lubdem.scenarios.registry import Scenario
 from lubdem.schema import PosFloat, Strict
 
@@ -121,11 +120,11 @@ class FluidisedBedConfig(Strict):
     """Fluid cell edge, rounded to fit the column [m]."""
     fluid_interval: Annotated[int, Field(ge=1)] = 5
     """DEM steps per fluid step."""
-    closure: Literal["ergun_wen_yu", "di_felice"] = "ergun_wen_yu"
+    closure: Closure = "ergun_wen_yu"
     """The drag closure."""
-    scheme: Literal[SCHEMES] = "cell_mean"
+    scheme: Scheme = "cell_mean"
     """The coupling scheme (as ``[fluid.grid] scheme``)."""
-    kernel: Literal[KERNELS] = "overlap"
+    kernel: Kernel = "overlap"
     """How a grain's volume is spread on the cells (as ``[fluid.grid] kernel``)."""
     measure_from: Annotated[float, Field(ge=0)] = 0.9
     """When the samples start [s], once the bed has settled or fluidised."""
@@ -199,8 +198,7 @@ def expand(cfg):
         z_lo=FaceConfig(kind="inflow", velocity=[0.0, 0.0, superficial_velocity(cfg)]),
         z_hi=FaceConfig(kind="outflow"))
     grid = FluidGridConfig(lo=lo, hi=hi, cells=_cells(sc), boundaries=faces,
-                           interval=sc.fluid_interval, closure=sc.closure,
-                           scheme=sc.scheme, kernel=sc.kernel)
+                           **grid_coupling(sc))
     return periodic_column(cfg, lo, hi, walls=[floor], particles=[grains], grid=grid)
 
 

@@ -37,7 +37,8 @@ from pydantic import Field, model_validator
 
 from lubdem.coupling import rowe_exponent, terminal_velocity
 from lubdem.coupling.drag import closure_settling_velocity
-from lubdem.scenarios.base import Checkpointed, Sampling, accumulate, periodic_column
+from lubdem.scenarios.base import (Checkpointed, Closure, Kernel, Sampling, Scheme,
+                                   accumulate, grid_coupling, periodic_column)
 from lubdem.scenarios.registry import Scenario, own_grains, own_walls
 from lubdem.schema import PosFloat, Strict
 
@@ -73,8 +74,12 @@ class HinderedSettlingConfig(Strict):
     """Fluid cell edge, rounded to fit the column [m]."""
     fluid_interval: Annotated[int, Field(ge=1)] = 5
     """DEM steps per fluid step."""
-    closure: Literal["ergun_wen_yu", "di_felice"] = "ergun_wen_yu"
+    closure: Closure = "ergun_wen_yu"
     """The drag closure."""
+    scheme: Scheme = "cell_mean"
+    """The coupling scheme (as ``[fluid.grid] scheme``)."""
+    kernel: Kernel = "overlap"
+    """How a grain's volume is spread on the cells (as ``[fluid.grid] kernel``)."""
     band: Annotated[list[Annotated[float, Field(ge=0, le=1)]],
                     Field(min_length=2, max_length=2)] = [0.35, 0.6]
     """The heights, as fractions of H0, between which the settling speed is measured."""
@@ -147,8 +152,7 @@ def expand(cfg):
     periodic = FaceConfig(kind="periodic")
     faces = BoundariesConfig(x_lo=periodic, x_hi=periodic, y_lo=periodic, y_hi=periodic,
                              z_lo=FaceConfig(kind="no_slip"), z_hi=FaceConfig(kind="no_slip"))
-    grid = FluidGridConfig(lo=lo, hi=hi, cells=cells, boundaries=faces,
-                           interval=sc.fluid_interval, closure=sc.closure)
+    grid = FluidGridConfig(lo=lo, hi=hi, cells=cells, boundaries=faces, **grid_coupling(sc))
     return periodic_column(cfg, lo, hi, walls=walls, particles=[grains], grid=grid)
 
 
