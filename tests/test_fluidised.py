@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from lubdem.config import ConfigError, parse_config
+from lubdem.config import ConfigError, FluidGridConfig, parse_config
 from lubdem.coupling import rowe_exponent, terminal_velocity
 from lubdem.scenarios import registry
 from lubdem.scenarios.fluidised import (ergun_gradient, ergun_minimum_fluidisation, expand,
@@ -122,7 +122,8 @@ def test_the_coupling_choices_reach_the_columns_grid(kind):
         grid = registry.get(kind).expand(cfg).fluid.grid
         return grid.closure, grid.scheme, grid.kernel
 
-    assert grid() == ("ergun_wen_yu", "cell_mean", "overlap")
+    own = FluidGridConfig.model_fields
+    assert grid() == tuple(own[key].default for key in ("closure", "scheme", "kernel"))
     assert grid(closure="di_felice", scheme="interpolated", kernel="hat") == (
         "di_felice", "interpolated", "hat")
     with pytest.raises(ConfigError, match="scheme"):
